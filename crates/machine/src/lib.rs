@@ -12,6 +12,10 @@
 //! into the final types, which leaves semantic errors (a duplicated joint, a negative arm length)
 //! without a location.
 
+// A load error carries the file text for diagnostics; it happens once per load, so its size
+// does not matter and boxing it would only make matching on it clumsier.
+#![allow(clippy::result_large_err)]
+
 mod error;
 mod model;
 mod raw;
