@@ -1,0 +1,49 @@
+//! The `hexaglide` binary: one subcommand per module under `cmd/`.
+//!
+//! Owns argument parsing, diagnostics (miette) and exit codes only; every
+//! capability lives in a library crate. Exit codes: 0 success, 1 a check or
+//! run failed, 2 bad input (malformed line, bad arguments, broken files).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cmd;
+mod machine_arg;
+
+#[derive(Parser)]
+#[command(
+    name = "hexaglide",
+    version,
+    about = "CNC controller for Hexaglide parallel-kinematic machine tools"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Inverse kinematics: TCP poses (x y z a b c) on stdin → slider positions.
+    Ik(cmd::ik::Args),
+    /// Forward kinematics: slider positions (q1 … q6) on stdin → TCP poses.
+    Fk(cmd::fk::Args),
+    /// Validate a machine file and print home joints, conditioning and frame conventions.
+    Machine(cmd::machine_info::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Ik(args) => cmd::ik::run(args),
+        Command::Fk(args) => cmd::fk::run(args),
+        Command::Machine(args) => cmd::machine_info::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(report) => {
+            eprintln!("{report:?}");
+            ExitCode::from(2)
+        }
+    }
+}
