@@ -1,0 +1,509 @@
+//! The modal interpreter: executes blocks in LinuxCNC's order and produces
+//! canonical operations.
+//!
+//! Owns the machine state RS274 defines (modes, offsets, current point) and the
+//! order of execution within a block (`execute_block` in LinuxCNC):
+//! comment, feed mode, F, S, T, M codes, G codes (dwell, plane, units, cutter
+//! compensation, tool length, coordinate system, control mode, distance
+//! modes, retract mode, non-modal group 0, motion), then stops.
+//! State is kept in *program units* and the current work coordinate system,
+//! as LinuxCNC does, so its arithmetic (and rounding) is reproduced; positions
+//! are converted to machine millimetres only when an operation is emitted.
+//!
+//! Submodules by word family: `modal` (F S T M, plane, units, modes),
+//! `motion` (G0 G1 G2 G3 and arc geometry), `offsets` (G10 G28 G30 G52 G53
+//! G5x G92), `cycles` (G73 G81–G89), `control` (O-words and program flow).
+
+mod control;
+mod cycles;
+mod modal;
+pub(crate) mod motion;
+mod offsets;
+
+use std::borrow::Cow;
+use std::collections::VecDeque;
+
+use crate::block::Block;
+use crate::canon::{Canon, FeedMode, MotionMode, Op, Plane, Pose, Units};
+use crate::error::{ErrorKind, GcodeError, Result};
+use crate::params::Params;
+use crate::parse::Reader;
+use crate::setup::{Compat, Setup};
+use crate::source::Cursor;
+use crate::span::Span;
+
+pub use control::ControlState;
+pub(crate) use motion::plane_axes;
+
+/// Cutter compensation side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Side {
+    Left,
+    Right,
+}
+
+/// Interpreter state in program units and the current coordinate system.
+#[derive(Debug, Clone)]
+pub(crate) struct State {
+    pub units: Units,
+    /// Current point X Y Z A B C.
+    pub pos: [f64; 6],
+    /// Active coordinate system, 1 (G54) … 9 (G59.3).
+    pub origin_index: u8,
+    /// Its offset, program units.
+    pub origin: [f64; 6],
+    /// Its XY rotation, degrees.
+    pub rotation: f64,
+    /// G92/G52 offset, program units.
+    pub axis_offset: [f64; 6],
+    /// Tool length offset in effect, program units.
+    pub tool_offset: [f64; 6],
+    pub plane: Plane,
+    pub absolute: bool,
+    pub ijk_absolute: bool,
+    pub feed_mode: FeedMode,
+    pub feed_rate: f64,
+    pub speed: f64,
+    pub spindle_on: bool,
+    /// Modal motion code ×10 (G0 = 0, G1 = 10, …, G80 = 800); `None` before any.
+    pub motion: Option<u16>,
+    /// G98 (true) or G99.
+    pub retract_old_z: bool,
+    pub cycle: cycles::CycleState,
+    pub control: MotionMode,
+    pub tolerance: f64,
+    pub naivecam: f64,
+    pub tool: i32,
+    pub selected_tool: Option<i32>,
+    pub mist: bool,
+    pub flood: bool,
+    pub comp: Option<(Side, f64)>,
+    pub feed_override: bool,
+    pub speed_override: bool,
+}
+
+impl State {
+    fn new() -> Self {
+        State {
+            units: Units::Mm,
+            pos: [0.0; 6],
+            origin_index: 1,
+            origin: [0.0; 6],
+            rotation: 0.0,
+            axis_offset: [0.0; 6],
+            tool_offset: [0.0; 6],
+            plane: Plane::XY,
+            absolute: true,
+            ijk_absolute: false,
+            feed_mode: FeedMode::UnitsPerMinute,
+            feed_rate: 0.0,
+            speed: 0.0,
+            spindle_on: false,
+            motion: None,
+            retract_old_z: true,
+            cycle: cycles::CycleState::default(),
+            control: MotionMode::Continuous,
+            tolerance: 0.0,
+            naivecam: 0.0,
+            tool: 0,
+            selected_tool: None,
+            mist: false,
+            flood: false,
+            comp: None,
+            feed_override: true,
+            speed_override: true,
+        }
+    }
+}
+
+/// Everything block execution touches, split from the source text so that a
+/// block borrowed from the reader can be executed against it.
+pub(crate) struct Core {
+    pub st: State,
+    pub params: Params,
+    pub setup: Setup,
+    pub out: VecDeque<Canon>,
+    /// Span and N number of the block being executed, stamped on its output.
+    pub span: Span,
+    pub n: Option<i64>,
+}
+
+impl Core {
+    /// Queues an operation for the current block.
+    #[inline]
+    pub fn emit(&mut self, op: Op) {
+        self.out.push_back(Canon {
+            op,
+            span: self.span,
+            n: self.n,
+        });
+    }
+
+    pub fn err(&self, kind: ErrorKind) -> GcodeError {
+        GcodeError::new(kind, self.span)
+    }
+
+    /// Millimetres per program unit.
+    #[inline]
+    pub fn mm(&self) -> f64 {
+        self.st.units.mm()
+    }
+
+    /// Program units per machine (tool table / parameter) unit.
+    pub fn user_to_program(&self) -> f64 {
+        self.setup.machine_units.mm() / self.st.units.mm()
+    }
+
+    /// A program-coordinate point as a machine pose in mm: `R·(p + g92) + g5x`.
+    #[inline]
+    pub fn machine(&self, p: &[f64; 6]) -> Pose {
+        let st = &self.st;
+        let x = p[0] + st.axis_offset[0];
+        let y = p[1] + st.axis_offset[1];
+        let (x, y) = if st.rotation == 0.0 {
+            (x, y)
+        } else {
+            let (s, c) = st.rotation.to_radians().sin_cos();
+            (x * c - y * s, x * s + y * c)
+        };
+        let k = self.mm();
+        Pose([
+            (x + st.origin[0]) * k,
+            (y + st.origin[1]) * k,
+            (p[2] + st.axis_offset[2] + st.origin[2]) * k,
+            p[3] + st.axis_offset[3] + st.origin[3],
+            p[4] + st.axis_offset[4] + st.origin[4],
+            p[5] + st.axis_offset[5] + st.origin[5],
+        ])
+    }
+
+    /// A length pose (offsets) from program units to mm; angles unchanged.
+    pub fn pose_mm(&self, v: &[f64; 6]) -> Pose {
+        let k = self.mm();
+        Pose([v[0] * k, v[1] * k, v[2] * k, v[3], v[4], v[5]])
+    }
+
+    /// Emits the three calls LinuxCNC makes when the active system changes.
+    pub fn emit_offsets(&mut self) {
+        let offset = self.pose_mm(&self.st.origin);
+        self.emit(Op::SetG5xOffset {
+            index: self.st.origin_index,
+            offset,
+        });
+        let g92 = self.pose_mm(&self.st.axis_offset);
+        self.emit(Op::SetG92Offset(g92));
+        self.emit(Op::SetXyRotation(self.st.rotation));
+    }
+
+    /// Keeps #5420–#5425 (current position) in step, as LinuxCNC does after every block.
+    fn update_position_params(&mut self) {
+        for i in 0..6 {
+            self.params.set(crate::params::POSITION + i, self.st.pos[i]);
+        }
+    }
+}
+
+/// A streaming interpreter: an iterator of canonical operations, each
+/// `Ok(Canon)`, or one `Err` after which it ends.
+///
+/// Memory is bounded by the longest line and the subroutine/loop nesting, not by
+/// program length: lines are read one at a time from the text and nothing
+/// parsed is kept (loops and calls jump back by byte offset).
+pub struct Interpreter<'a> {
+    files: Vec<(String, Cow<'a, str>)>,
+    file: usize,
+    cursor: Cursor,
+    reader: Reader,
+    block: Block,
+    core: Core,
+    ctl: ControlState,
+    started: bool,
+    finished: bool,
+    failed: Option<GcodeError>,
+}
+
+impl<'a> Interpreter<'a> {
+    /// Interprets `text` (shown as `name` in diagnostics).
+    pub fn new(name: &str, text: &'a str, setup: Setup) -> Self {
+        let mut params = Params::default();
+        let mut var_error = None;
+        if let Some(var) = &setup.var_file
+            && let Err(e) = params.load_var_file(var)
+        {
+            var_error = Some(e);
+        }
+        let mut it = Interpreter {
+            files: vec![(name.to_owned(), Cow::Borrowed(text))],
+            file: 0,
+            cursor: Cursor::START,
+            reader: Reader::default(),
+            block: Block::default(),
+            core: Core {
+                st: State::new(),
+                params,
+                setup,
+                out: VecDeque::new(),
+                span: Span::default(),
+                n: None,
+            },
+            ctl: ControlState::default(),
+            started: false,
+            finished: false,
+            failed: None,
+        };
+        if let Some(e) = var_error {
+            it.ctl.pending_error = Some(GcodeError::new(ErrorKind::Setup(e), Span::default()));
+        }
+        it
+    }
+
+    /// Name of source file `id` (0 is the main program).
+    pub fn file_name(&self, id: usize) -> Option<&str> {
+        self.files.get(id).map(|(n, _)| n.as_str())
+    }
+
+    /// Text of source file `id`.
+    pub fn file_text(&self, id: usize) -> Option<&str> {
+        self.files.get(id).map(|(_, t)| t.as_ref())
+    }
+
+    /// Current numbered parameter value (for tests and tools).
+    pub fn param(&self, n: usize) -> Option<f64> {
+        self.core.params.get(n)
+    }
+
+    /// The preamble `rs274` emits before reading the program.
+    fn start(&mut self) {
+        let c = &mut self.core;
+        c.emit(Op::UseLengthUnits(Units::Mm));
+        c.emit_offsets_preamble();
+        c.emit(Op::SetFeedReference);
+        c.emit(Op::OnReset);
+        // Load the G54 offsets stored in the parameters, as LinuxCNC's init does.
+        let scale = c.user_to_program();
+        let base = crate::params::G54_BASE;
+        for i in 0..6 {
+            c.st.origin[i] =
+                c.params.get(base + i).unwrap_or(0.0) * if i < 3 { scale } else { 1.0 };
+        }
+        for i in 0..6 {
+            c.st.axis_offset[i] = c.params.get(crate::params::G92_FLAG + 1 + i).unwrap_or(0.0)
+                * if i < 3 { scale } else { 1.0 };
+        }
+        c.st.rotation = c.params.get(base + 9).unwrap_or(0.0);
+        c.params.set(crate::params::COORD_SYSTEM, 1.0);
+    }
+
+    /// Reads and executes lines until some output is queued or the program ends.
+    fn step(&mut self) -> Result<()> {
+        if let Some(e) = self.ctl.pending_error.take() {
+            return Err(e);
+        }
+        if !self.started {
+            self.started = true;
+            self.start();
+            return Ok(());
+        }
+        let file = self.file;
+        let text: &str = &self.files[file].1;
+        let Some(line) = crate::source::next_line(text, &mut self.cursor) else {
+            return self.end_of_file();
+        };
+        let span = Span {
+            file: file as u16,
+            start: line.start,
+            len: line.text.len(),
+            line: line.number,
+            col: 1,
+        };
+        let skipping = self.ctl.skipping();
+        let kind = self.reader.read(
+            line.text,
+            span,
+            &self.core.params,
+            &mut self.block,
+            skipping,
+        )?;
+        match kind {
+            crate::parse::LineKind::Percent => return self.percent(span),
+            crate::parse::LineKind::Deleted => return Ok(()),
+            crate::parse::LineKind::Block => {}
+        }
+        self.core.span = span;
+        self.core.n = self.block.n;
+        if self.block.o.is_some() || skipping {
+            return self.control(line.start);
+        }
+        if self.ctl.defining_sub() {
+            return Ok(());
+        }
+        if self.block.empty {
+            return Ok(());
+        }
+        self.ctl.program_started = true;
+        let end = self.core.execute(&mut self.block)?;
+        if end {
+            self.finish_program();
+        }
+        Ok(())
+    }
+
+    fn finish_program(&mut self) {
+        self.finished = true;
+    }
+}
+
+impl Core {
+    fn emit_offsets_preamble(&mut self) {
+        self.emit(Op::SetG5xOffset {
+            index: 1,
+            offset: Pose::default(),
+        });
+        self.emit(Op::SetG92Offset(Pose::default()));
+        self.emit(Op::SetXyRotation(0.0));
+    }
+
+    /// Executes one block; returns true when it ended the program (M2/M30).
+    fn execute(&mut self, block: &mut Block) -> Result<bool> {
+        for (target, v) in block.assigns.drain(..) {
+            match target {
+                crate::block::Target::Numbered(n) => {
+                    self.params.set(n, v);
+                }
+                crate::block::Target::Named(name) => {
+                    if name.starts_with('_') && crate::interp::modal::is_predefined(&name) {
+                        return Err(self.err(ErrorKind::Detailed(format!(
+                            "Cannot assign to read-only parameter #<{name}>"
+                        ))));
+                    }
+                    self.params.set_named(&name, v);
+                }
+            }
+        }
+        for text in block.prints.drain(..) {
+            // (PRINT,…) goes to the operator's terminal, not to the canon stream.
+            let msg = modal::substitute(&text.trim_start()[6..], &self.params);
+            eprintln!("{msg}");
+        }
+        modal::check_block(self, block)?;
+        if let Some(c) = block.comment.take() {
+            self.comment(&c);
+        }
+        if let Some(g) = block.g(14) {
+            self.spindle_mode(g, block)?;
+        }
+        if let Some(g) = block.g(5) {
+            self.feed_mode(g);
+        }
+        if let Some(f) = block.word(b'f')
+            && self.st.feed_mode != FeedMode::InverseTime
+        {
+            self.st.feed_rate = f;
+            self.emit(Op::SetFeedRate(f * self.feed_scale()));
+        }
+        if let Some(s) = block.word(b's') {
+            self.st.speed = s;
+            self.emit(Op::SetSpindleSpeed { spindle: 0, rpm: s });
+        }
+        if block.has(b't') {
+            self.tool_select(block)?;
+        }
+        self.convert_m(block)?;
+        self.convert_g(block)?;
+        self.update_position_params();
+        if let Some(m) = block.m(4) {
+            return self.convert_stop(m);
+        }
+        Ok(false)
+    }
+
+    /// Feed values are lengths per minute/rev unless in inverse time.
+    pub fn feed_scale(&self) -> f64 {
+        if self.st.feed_mode == FeedMode::InverseTime {
+            1.0
+        } else {
+            self.mm()
+        }
+    }
+
+    fn convert_g(&mut self, block: &mut Block) -> Result<()> {
+        if block.g(0) == Some(40) {
+            let Some(p) = block.word(b'p') else {
+                return Err(self.err(ErrorKind::Semantic("Dwell time P word missing with G4")));
+            };
+            if p < 0.0 {
+                return Err(self.err(ErrorKind::NegativeWord('P')));
+            }
+            self.emit(Op::Dwell(p));
+        }
+        if let Some(g) = block.g(2) {
+            self.set_plane(g)?;
+        }
+        if let Some(g) = block.g(6) {
+            self.length_units(g)?;
+        }
+        if let Some(g) = block.g(7) {
+            self.cutter_comp(g, block)?;
+        }
+        if let Some(g) = block.g(8) {
+            self.tool_length_offset(g, block)?;
+        }
+        if let Some(g) = block.g(12) {
+            self.coordinate_system(g)?;
+        }
+        if let Some(g) = block.g(13) {
+            self.control_mode(g, block)?;
+        }
+        if let Some(g) = block.g(3) {
+            self.distance_mode(g)?;
+        }
+        if let Some(g) = block.g(4) {
+            self.ijk_distance_mode(g);
+        }
+        if let Some(g) = block.g(10) {
+            self.st.retract_old_z = g == 980;
+            let text = if g == 980 { "old_z" } else { "r_plane" };
+            self.emit(Op::Comment(format!(
+                "interpreter: retract mode set to {text}"
+            )));
+        }
+        if let Some(g) = block.g(0) {
+            self.modal_0(g, block)?;
+        }
+        if let Some(m) = modal::motion_to_be(self, block)? {
+            self.convert_motion(m, block)?;
+        }
+        Ok(())
+    }
+}
+
+impl Iterator for Interpreter<'_> {
+    type Item = Result<Canon>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if let Some(c) = self.core.out.pop_front() {
+                return Some(Ok(c));
+            }
+            if let Some(e) = self.failed.take() {
+                return Some(Err(e));
+            }
+            if self.finished {
+                return None;
+            }
+            if let Err(e) = self.step() {
+                // Like LinuxCNC, what the failing block did before the error
+                // stands (it is queued); the error follows it and ends the stream.
+                self.finished = true;
+                self.failed = Some(e);
+            }
+        }
+    }
+}
+
+/// Which LinuxCNC dialect differences apply.
+impl Core {
+    pub fn compat(&self) -> Compat {
+        self.setup.compat
+    }
+}

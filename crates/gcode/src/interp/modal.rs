@@ -1,0 +1,676 @@
+//! Non-motion words: comments and messages, F S T, M codes (spindle,
+//! coolant, tool change, stops, program end), plane, units, distance modes,
+//! path control (G61/G64), tool length offsets (G43/G49), cutter compensation
+//! mode words, and the per-block word checks LinuxCNC makes before executing.
+
+use super::{Core, Side};
+use crate::block::Block;
+use crate::canon::{Direction, FeedMode, MotionMode, Op, Plane, Pose, Units};
+use crate::error::{ErrorKind, Result};
+use crate::params::Params;
+use crate::setup::Compat;
+
+/// LinuxCNC's predefined read-only globals (`#<_x>`, `#<_metric>`, …) that we provide.
+pub(crate) fn is_predefined(name: &str) -> bool {
+    matches!(
+        name,
+        "_x" | "_y"
+            | "_z"
+            | "_a"
+            | "_b"
+            | "_c"
+            | "_u"
+            | "_v"
+            | "_w"
+            | "_metric"
+            | "_imperial"
+            | "_absolute"
+            | "_incremental"
+            | "_current_tool"
+            | "_selected_tool"
+            | "_feed"
+            | "_rpm"
+            | "_line"
+            | "_motion_mode"
+            | "_plane"
+            | "_ccomp"
+            | "_coord_system"
+            | "_tool_offset"
+            | "_value"
+            | "_value_returned"
+    )
+}
+
+/// `(DEBUG,…)` text with parameters substituted. `%d`, `%f` and `%.Nf` set
+/// the format of the parameters after them (LinuxCNC 2.10 semantics);
+/// otherwise values print as C's `%f` (six decimals).
+pub(crate) fn substitute(text: &str, params: &Params) -> String {
+    let b = text.as_bytes();
+    let mut out = String::with_capacity(text.len() + 16);
+    let mut fmt: Option<usize> = None; // decimals; None = 6 ("%lf")
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        if c == b'%' {
+            let rest = &text[i + 1..];
+            let spec = if rest.starts_with('d') {
+                Some((0, 1))
+            } else if rest.starts_with('f') {
+                Some((4, 1))
+            } else if let Some(r) = rest.strip_prefix('.') {
+                let digits = r.bytes().take_while(u8::is_ascii_digit).count();
+                if digits > 0 && r[digits..].starts_with('f') {
+                    r[..digits].parse().ok().map(|n: usize| (n, digits + 2))
+                } else {
+                    None
+                }
+            } else {
+                None
+            };
+            if let Some((decimals, len)) = spec {
+                fmt = Some(decimals);
+                i += 1 + len;
+                if b.get(i) == Some(&b' ') {
+                    i += 1;
+                }
+                continue;
+            }
+        }
+        if c == b'#' {
+            if b.get(i + 1) == Some(&b'<') {
+                if let Some(end) = text[i + 2..].find('>') {
+                    let name: String = text[i + 2..i + 2 + end]
+                        .chars()
+                        .filter(|c| !c.is_whitespace())
+                        .flat_map(char::to_lowercase)
+                        .collect();
+                    match params.named(&name) {
+                        Some(v) => push_value(&mut out, v, fmt),
+                        None => out.push_str("######"),
+                    }
+                    i += 3 + end;
+                    continue;
+                }
+            } else {
+                let digits = b[i + 1..].iter().take_while(|c| c.is_ascii_digit()).count();
+                if digits > 0 {
+                    let n: usize = text[i + 1..i + 1 + digits].parse().unwrap_or(usize::MAX);
+                    match params.get(n) {
+                        Some(v) if n > 0 => push_value(&mut out, v, fmt),
+                        _ => out.push_str("######"),
+                    }
+                    i += 1 + digits;
+                    continue;
+                }
+            }
+        }
+        // Copy one UTF-8 character.
+        let ch_len = text[i..].chars().next().map_or(1, char::len_utf8);
+        out.push_str(&text[i..i + ch_len]);
+        i += ch_len;
+    }
+    out
+}
+
+fn push_value(out: &mut String, v: f64, fmt: Option<usize>) {
+    use std::fmt::Write;
+    let d = fmt.unwrap_or(6);
+    let _ = write!(out, "{v:.d$}");
+}
+
+/// Checks LinuxCNC makes on a whole block before executing it (`check_items`,
+/// `check_other_codes`): words that no code in the block uses.
+pub(crate) fn check_block(core: &Core, block: &Block) -> Result<()> {
+    let motion = block.g(1).or(if block.has_axis() {
+        core.st.motion
+    } else {
+        None
+    });
+    let g0 = block.g(0);
+    let is_arc = matches!(motion, Some(20) | Some(30));
+    let is_cycle = matches!(motion, Some(730) | Some(810..=890));
+    let err = |k: ErrorKind| Err(core.err(k));
+    if block.has(b'r') && !(is_arc || is_cycle || g0 == Some(100)) {
+        return err(ErrorKind::Semantic("R word with no g code that uses it"));
+    }
+    if (block.has(b'i') || block.has(b'j') || block.has(b'k'))
+        && !(is_arc || motion == Some(870) || g0 == Some(100))
+    {
+        let c = if block.has(b'i') {
+            'I'
+        } else if block.has(b'j') {
+            'J'
+        } else {
+            'K'
+        };
+        return err(ErrorKind::Detailed(format!(
+            "{c} word with no G2, G3, G5, G87, or G10 L1 to use it"
+        )));
+    }
+    if block.has(b'l') && !(is_cycle || g0 == Some(100)) {
+        return err(ErrorKind::Semantic(
+            "L word with no canned cycle or G10 to use it",
+        ));
+    }
+    if block.has(b'h') && !matches!(block.g(8), Some(430) | Some(432)) {
+        return err(ErrorKind::Semantic("H word with no G43 to use it"));
+    }
+    if block.has(b'd') && !matches!(block.g(7), Some(410..=421)) {
+        return err(ErrorKind::Semantic("D word with no G41 or G42 to use it"));
+    }
+    if block.has(b'q') && !matches!(motion, Some(730) | Some(830)) && block.g(13) != Some(640) {
+        return err(ErrorKind::Semantic(
+            "Q word with no G83, G73, G64 or M66 to use it",
+        ));
+    }
+    if block.has(b'p')
+        && !(is_arc
+            || matches!(motion, Some(820) | Some(860) | Some(880) | Some(890))
+            || matches!(g0, Some(40) | Some(100))
+            || block.g(13) == Some(640))
+    {
+        return err(ErrorKind::Semantic(
+            "P word with no G4 G10 G64 G5.2 G82 G86 G88 G89 G76 M66 M110 to use it",
+        ));
+    }
+    if block.has(b'e') {
+        return err(ErrorKind::Unsupported(
+            "E word (only G76 threading uses it)".into(),
+        ));
+    }
+    for c in [b'u', b'v', b'w'] {
+        if block.has(c) {
+            return err(ErrorKind::Unsupported(format!(
+                "{} axis (a Hexaglide has X Y Z A B C only)",
+                (c as char).to_ascii_uppercase()
+            )));
+        }
+    }
+    if is_cycle && (block.has(b'a') || block.has(b'b') || block.has(b'c')) {
+        let c = if block.has(b'a') {
+            'a'
+        } else if block.has(b'b') {
+            'b'
+        } else {
+            'c'
+        };
+        return err(ErrorKind::Detailed(format!(
+            "Cannot put an {c} in canned cycle"
+        )));
+    }
+    Ok(())
+}
+
+/// The motion a block performs (LinuxCNC `enhance_block`), with its errors.
+pub(crate) fn motion_to_be(core: &Core, block: &Block) -> Result<Option<u16>> {
+    let axis = block.has_axis();
+    let covets = matches!(
+        block.g(0),
+        Some(100) | Some(280) | Some(300) | Some(520) | Some(920)
+    );
+    if let Some(m) = block.g(1) {
+        if m == 800 {
+            if axis && !covets {
+                return Err(core.err(ErrorKind::Semantic("Cannot use axis values with G80")));
+            }
+        } else {
+            if covets {
+                return Err(core.err(ErrorKind::Semantic(
+                    "Cannot use two G codes that both use axis values",
+                )));
+            }
+            if !axis && m != 0 && m != 10 {
+                return Err(core.err(ErrorKind::Semantic("All axes missing with motion code")));
+            }
+        }
+        return Ok(Some(m));
+    }
+    if covets {
+        if !axis && block.g(0) == Some(920) {
+            return Err(core.err(ErrorKind::Semantic("All axes missing with G92")));
+        }
+        return Ok(None);
+    }
+    if axis {
+        return match core.st.motion {
+            None | Some(800) => Err(core.err(ErrorKind::Semantic(
+                "Cannot use axis values without a g code that uses them",
+            ))),
+            m => Ok(m),
+        };
+    }
+    Ok(None)
+}
+
+impl Core {
+    /// `(MSG,…)`, `(DEBUG,…)` or a plain comment (LinuxCNC `convert_comment`).
+    pub(crate) fn comment(&mut self, text: &str) {
+        if let Some(semi) = text.strip_prefix('\0') {
+            // `;` comments: 2.10 reports them as comments, 2.9 drops them.
+            if self.compat() == Compat::V2_10 {
+                self.emit(Op::Comment(semi.trim().to_owned()));
+            }
+            return;
+        }
+        let head: String = text
+            .trim_start()
+            .chars()
+            .take(10)
+            .flat_map(char::to_lowercase)
+            .collect();
+        let body_after = |n: usize| text.trim_start()[n..].to_owned();
+        if head.starts_with("msg,") {
+            self.emit(Op::Message(body_after(4)));
+        } else if head.starts_with("debug,") {
+            let msg = substitute(&body_after(6), &self.params);
+            self.emit(Op::Message(msg));
+        } else if head.starts_with("log")
+            || head.starts_with("probeopen")
+            || head.starts_with("probeclose")
+        {
+            // File logging directives: no canonical call.
+        } else {
+            self.emit(Op::Comment(text.to_owned()));
+        }
+    }
+
+    pub(crate) fn spindle_mode(&mut self, g: u16, block: &Block) -> Result<()> {
+        if g == 960 {
+            return Err(self.err(ErrorKind::Unsupported("G96 constant surface speed".into())));
+        }
+        let _ = block;
+        self.emit(Op::SetSpindleMode {
+            spindle: 0,
+            css_max: 0.0,
+        });
+        Ok(())
+    }
+
+    pub(crate) fn feed_mode(&mut self, g: u16) {
+        let (mode, text) = match g {
+            930 => (
+                FeedMode::InverseTime,
+                "interpreter: feed mode set to inverse time",
+            ),
+            950 => (
+                FeedMode::UnitsPerRev,
+                "interpreter: feed mode set to units per revolution",
+            ),
+            _ => (
+                FeedMode::UnitsPerMinute,
+                "interpreter: feed mode set to units per minute",
+            ),
+        };
+        self.emit(Op::Comment(text.into()));
+        self.st.feed_mode = mode;
+        self.emit(Op::SetFeedMode(mode));
+        if mode != FeedMode::InverseTime {
+            self.st.feed_rate = 0.0;
+            self.emit(Op::SetFeedRate(0.0));
+        }
+    }
+
+    pub(crate) fn tool_select(&mut self, block: &Block) -> Result<()> {
+        let t = block.word(b't').unwrap_or(0.0);
+        if t < 0.0 {
+            return Err(self.err(ErrorKind::NegativeWord('T')));
+        }
+        let t = t.round() as i32;
+        if t != 0 && self.setup.tool(t).is_none() {
+            return Err(self.err(ErrorKind::Detailed(format!(
+                "Requested tool {t} not found in the tool table"
+            ))));
+        }
+        self.st.selected_tool = Some(t);
+        self.emit(Op::SelectTool(t));
+        Ok(())
+    }
+
+    pub(crate) fn convert_m(&mut self, block: &Block) -> Result<()> {
+        if let Some(m) = block.m(5) {
+            return Err(self.err(ErrorKind::Unsupported(format!(
+                "M{m} (digital/analog I/O and modal state)"
+            ))));
+        }
+        if let Some(m) = block.m(6) {
+            if m == 61 {
+                return Err(self.err(ErrorKind::Unsupported("M61 (set current tool)".into())));
+            }
+            let t = self.st.selected_tool.unwrap_or(self.st.tool);
+            if self.compat() == Compat::V2_9 {
+                self.emit(Op::StartChange);
+            }
+            self.emit(Op::StopSpindle { spindle: 0 });
+            self.st.spindle_on = false;
+            self.emit(Op::ChangeTool(t));
+            self.st.tool = t;
+            self.params.set(crate::params::TOOL_NUMBER, f64::from(t));
+        }
+        if let Some(m) = block.m(7) {
+            match m {
+                3 | 4 => {
+                    let direction = if m == 3 {
+                        Direction::Clockwise
+                    } else {
+                        Direction::CounterClockwise
+                    };
+                    self.st.spindle_on = true;
+                    self.emit(Op::StartSpindle {
+                        spindle: 0,
+                        direction,
+                    });
+                }
+                5 => {
+                    self.st.spindle_on = false;
+                    self.emit(Op::StopSpindle { spindle: 0 });
+                }
+                _ => {
+                    return Err(self.err(ErrorKind::Unsupported("M19 (spindle orientation)".into())));
+                }
+            }
+        }
+        if let Some(m) = block.m(8) {
+            match m {
+                7 => {
+                    self.st.mist = true;
+                    self.emit(Op::MistOn);
+                }
+                8 => {
+                    self.st.flood = true;
+                    self.emit(Op::FloodOn);
+                }
+                _ => {
+                    self.st.mist = false;
+                    self.st.flood = false;
+                    self.emit(Op::MistOff);
+                    self.emit(Op::FloodOff);
+                }
+            }
+        }
+        if let Some(m) = block.m(9) {
+            return Err(self.err(ErrorKind::Unsupported(format!("M{m} (override control)"))));
+        }
+        if let Some(m) = block.m(10) {
+            return Err(self.err(ErrorKind::Unsupported(format!(
+                "M{m} (user-defined M code)"
+            ))));
+        }
+        Ok(())
+    }
+
+    pub(crate) fn set_plane(&mut self, g: u16) -> Result<()> {
+        let plane = match g {
+            170 => Plane::XY,
+            180 => Plane::XZ,
+            190 => Plane::YZ,
+            _ => {
+                return Err(self.err(ErrorKind::Unsupported(format!(
+                    "G{}.1 (UVW planes)",
+                    g / 10
+                ))));
+            }
+        };
+        if self.st.comp.is_some() && plane == Plane::YZ {
+            return Err(self.err(ErrorKind::Semantic(
+                "Cannot use XZ or YZ plane with cutter radius comp on",
+            )));
+        }
+        self.st.plane = plane;
+        self.emit(Op::SelectPlane(plane));
+        Ok(())
+    }
+
+    pub(crate) fn length_units(&mut self, g: u16) -> Result<()> {
+        if self.st.comp.is_some() {
+            return Err(self.err(ErrorKind::Semantic(
+                "Cannot change units with cutter radius comp",
+            )));
+        }
+        let units = if g == 200 { Units::Inch } else { Units::Mm };
+        self.emit(Op::UseLengthUnits(units));
+        if units != self.st.units {
+            let k = self.st.units.mm() / units.mm();
+            let st = &mut self.st;
+            for i in 0..3 {
+                st.pos[i] *= k;
+                st.origin[i] *= k;
+                st.axis_offset[i] *= k;
+                st.tool_offset[i] *= k;
+            }
+            st.feed_rate *= k;
+            st.cycle.scale(k);
+            if let Some((_, r)) = &mut st.comp {
+                *r *= k;
+            }
+            st.units = units;
+        }
+        Ok(())
+    }
+
+    pub(crate) fn cutter_comp(&mut self, g: u16, block: &Block) -> Result<()> {
+        if g == 400 {
+            self.emit(Op::Comment(
+                "interpreter: cutter radius compensation off".into(),
+            ));
+            self.st.comp = None;
+            return Ok(());
+        }
+        let side = if g == 410 || g == 411 {
+            Side::Left
+        } else {
+            Side::Right
+        };
+        let radius = if g == 411 || g == 421 {
+            block.word(b'd').unwrap_or(0.0) / 2.0
+        } else {
+            let d = block.word(b'd').map_or(self.st.tool, |d| d.round() as i32);
+            let dia = if d == 0 {
+                0.0
+            } else {
+                self.setup.tool(d).map_or(0.0, |t| t.diameter)
+            };
+            dia * self.user_to_program() / 2.0
+        };
+        if radius != 0.0 {
+            return Err(self.err(ErrorKind::Unsupported(
+                "cutter radius compensation (G41/G42) with a non-zero radius".into(),
+            )));
+        }
+        let text = if side == Side::Left { "left" } else { "right" };
+        self.emit(Op::Comment(format!(
+            "interpreter: cutter radius compensation on {text}"
+        )));
+        self.st.comp = Some((side, radius));
+        Ok(())
+    }
+
+    pub(crate) fn tool_length_offset(&mut self, g: u16, block: &Block) -> Result<()> {
+        let scale = self.user_to_program();
+        let table = |core: &Core, t: i32| -> Result<[f64; 6]> {
+            if t == 0 {
+                return Ok([0.0; 6]);
+            }
+            let tool = core
+                .setup
+                .tool(t)
+                .ok_or_else(|| core.err(ErrorKind::Semantic("Offset index missing")))?;
+            let o = tool.offset;
+            Ok([o[0] * scale, o[1] * scale, o[2] * scale, o[3], o[4], o[5]])
+        };
+        let new = match g {
+            490 => [0.0; 6],
+            431 => {
+                let mut o = [0.0; 6];
+                for (i, c) in b"xyzabc".iter().enumerate() {
+                    if let Some(v) = block.word(*c) {
+                        o[i] = v;
+                    }
+                }
+                o
+            }
+            430 => {
+                let h = match block.word(b'h') {
+                    Some(h) if h < 0.0 => return Err(self.err(ErrorKind::NegativeWord('H'))),
+                    Some(h) => h.round() as i32,
+                    None => self.st.tool,
+                };
+                table(self, h)?
+            }
+            _ => {
+                let h = match block.word(b'h') {
+                    Some(h) => h.round() as i32,
+                    None => return Err(self.err(ErrorKind::Semantic("G43.2: H-word missing"))),
+                };
+                let add = table(self, h)?;
+                let mut o = self.st.tool_offset;
+                for i in 0..6 {
+                    o[i] += add[i];
+                }
+                o
+            }
+        };
+        // The tool tip moves in program coordinates; the controlled point stays.
+        for i in 0..6 {
+            self.st.pos[i] += self.st.tool_offset[i] - new[i];
+        }
+        self.st.tool_offset = new;
+        let k = self.mm();
+        let o = Pose([new[0] * k, new[1] * k, new[2] * k, new[3], new[4], new[5]]);
+        self.emit(Op::UseToolLengthOffset(o));
+        Ok(())
+    }
+
+    pub(crate) fn control_mode(&mut self, g: u16, block: &Block) -> Result<()> {
+        match g {
+            610 => {
+                self.st.control = MotionMode::ExactPath;
+                self.emit(Op::SetMotionControlMode {
+                    mode: MotionMode::ExactPath,
+                    tolerance: 0.0,
+                });
+            }
+            611 => {
+                self.st.control = MotionMode::ExactStop;
+                self.emit(Op::SetMotionControlMode {
+                    mode: MotionMode::ExactStop,
+                    tolerance: 0.0,
+                });
+            }
+            _ => {
+                let p = block.word(b'p').unwrap_or(0.0);
+                let q = block.word(b'q').unwrap_or(p);
+                if p < 0.0 {
+                    return Err(self.err(ErrorKind::NegativeWord('P')));
+                }
+                self.st.control = MotionMode::Continuous;
+                self.st.tolerance = p;
+                self.st.naivecam = q;
+                let k = self.mm();
+                self.emit(Op::SetMotionControlMode {
+                    mode: MotionMode::Continuous,
+                    tolerance: p * k,
+                });
+                self.emit(Op::SetNaivecamTolerance(q * k));
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn distance_mode(&mut self, g: u16) -> Result<()> {
+        let absolute = g == 900;
+        if absolute != self.st.absolute {
+            let text = if absolute { "absolute" } else { "incremental" };
+            self.emit(Op::Comment(format!(
+                "interpreter: distance mode changed to {text}"
+            )));
+            self.st.absolute = absolute;
+        }
+        Ok(())
+    }
+
+    pub(crate) fn ijk_distance_mode(&mut self, g: u16) {
+        let absolute = g == 901;
+        if absolute != self.st.ijk_absolute {
+            let text = if absolute { "absolute" } else { "incremental" };
+            self.emit(Op::Comment(format!(
+                "interpreter: IJK distance mode changed to {text}"
+            )));
+            self.st.ijk_absolute = absolute;
+        }
+    }
+
+    /// M0 M1 M2 M30 M60; returns true when the program ends.
+    pub(crate) fn convert_stop(&mut self, m: u16) -> Result<bool> {
+        match m {
+            0 => self.emit(Op::ProgramStop),
+            1 => self.emit(Op::OptionalProgramStop),
+            60 => {
+                self.emit(Op::PalletShuttle);
+                self.emit(Op::ProgramStop);
+            }
+            2 | 30 => {
+                self.program_end(m == 30);
+                return Ok(true);
+            }
+            _ => {
+                return Err(self.err(ErrorKind::Unsupported(format!(
+                    "M{m} (Fanuc-style subprograms)"
+                ))));
+            }
+        }
+        Ok(false)
+    }
+
+    /// The resets LinuxCNC makes at M2/M30, with the calls it emits.
+    fn program_end(&mut self, pallet: bool) {
+        let scale = self.user_to_program();
+        let base = crate::params::G54_BASE;
+        self.st.origin_index = 1;
+        for i in 0..6 {
+            self.st.origin[i] =
+                self.params.get(base + i).unwrap_or(0.0) * if i < 3 { scale } else { 1.0 };
+        }
+        self.st.rotation = self.params.get(base + 9).unwrap_or(0.0);
+        self.params.set(crate::params::COORD_SYSTEM, 1.0);
+        let offset = self.pose_mm(&self.st.origin);
+        self.emit(Op::SetG5xOffset { index: 1, offset });
+        self.emit(Op::SetXyRotation(self.st.rotation));
+        if self.st.plane != Plane::XY {
+            self.st.plane = Plane::XY;
+            self.emit(Op::SelectPlane(Plane::XY));
+        }
+        self.st.absolute = true;
+        self.st.feed_mode = FeedMode::UnitsPerMinute;
+        self.emit(Op::SetFeedMode(FeedMode::UnitsPerMinute));
+        self.st.feed_rate = 0.0;
+        self.emit(Op::SetFeedRate(0.0));
+        if !self.st.feed_override {
+            self.st.feed_override = true;
+            self.emit(Op::EnableFeedOverride);
+        }
+        if !self.st.speed_override {
+            self.st.speed_override = true;
+            self.emit(Op::EnableSpeedOverride);
+        }
+        self.st.comp = None;
+        self.st.spindle_on = false;
+        self.emit(Op::StopSpindle { spindle: 0 });
+        self.emit(Op::SetSpindleMode {
+            spindle: 0,
+            css_max: 0.0,
+        });
+        self.st.motion = Some(10);
+        if self.st.mist {
+            self.st.mist = false;
+            self.emit(Op::MistOff);
+        }
+        if self.st.flood {
+            self.st.flood = false;
+            self.emit(Op::FloodOff);
+        }
+        if pallet {
+            self.emit(Op::PalletShuttle);
+        }
+        self.emit(Op::ProgramEnd);
+    }
+}
