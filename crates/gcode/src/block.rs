@@ -114,6 +114,8 @@ pub struct Block {
     pub span: Span,
     /// N word, if any.
     pub n: Option<i64>,
+    /// How many digits the N word was written with (leading zeros count).
+    pub n_digits: u8,
     /// G code (×10) per modal group, with the span of its word.
     pub g: [Option<(u16, Span)>; G_GROUPS],
     /// M code per modal group, with its span.

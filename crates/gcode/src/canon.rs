@@ -162,6 +162,8 @@ pub enum Op {
     ProgramEnd,
     /// End of a `%`-delimited program without M2/M30.
     Finish,
+    /// `(PRINT,…)` text for the operator's terminal; not a machine action.
+    Print(String),
 }
 
 /// An operation and where it came from.
@@ -172,4 +174,6 @@ pub struct Canon {
     pub span: Span,
     /// The block's N number, if it had one.
     pub n: Option<i64>,
+    /// Digits the N word was written with (`N0080` → 4), for transcripts.
+    pub n_digits: u8,
 }

@@ -30,21 +30,58 @@ pub fn is_persistent(n: usize) -> bool {
     (5161..=5390).contains(&n)
 }
 
+/// LinuxCNC's read-only predefined named parameters that this crate
+/// provides, in the order of [`Params::predefined`].
+pub const PREDEFINED: &[&str] = &[
+    "_x",
+    "_y",
+    "_z",
+    "_a",
+    "_b",
+    "_c",
+    "_metric",
+    "_imperial",
+    "_absolute",
+    "_incremental",
+    "_current_tool",
+    "_selected_tool",
+    "_feed",
+    "_rpm",
+    "_plane",
+    "_coord_system",
+    "_motion_mode",
+    "_call_level",
+    "_vmajor",
+    "_vminor",
+    "_line",
+    "_task",
+];
+
+/// Index of a predefined parameter in [`Params::predefined`].
+pub fn predefined_index(name: &str) -> Option<usize> {
+    PREDEFINED.iter().position(|p| *p == name)
+}
+
 /// Numbered and named parameters.
 #[derive(Debug, Clone)]
 pub struct Params {
+    /// Values of [`PREDEFINED`], kept current by the interpreter.
+    pub predefined: [f64; PREDEFINED.len()],
     numbered: Box<[f64; MAX_PARAMETERS]>,
     globals: HashMap<String, f64>,
     /// Named locals of each active call level; index 0 is the main program.
     locals: Vec<HashMap<String, f64>>,
+    readonly: Vec<String>,
 }
 
 impl Default for Params {
     fn default() -> Self {
         Params {
             numbered: Box::new([0.0; MAX_PARAMETERS]),
+            predefined: [0.0; PREDEFINED.len()],
             globals: HashMap::new(),
             locals: vec![HashMap::new()],
+            readonly: Vec::new(),
         }
     }
 }
@@ -71,10 +108,24 @@ impl Params {
     /// Value of a named parameter (name already lowercased, spaces removed).
     pub fn named(&self, name: &str) -> Option<f64> {
         if name.starts_with('_') {
-            self.globals.get(name).copied()
+            match predefined_index(name) {
+                Some(i) => Some(self.predefined[i]),
+                None => self.globals.get(name).copied(),
+            }
         } else {
             self.locals.last().and_then(|m| m.get(name)).copied()
         }
+    }
+
+    /// Defines a read-only global (INI values).
+    pub fn define_readonly(&mut self, name: &str, v: f64) {
+        self.globals.insert(name.to_owned(), v);
+        self.readonly.push(name.to_owned());
+    }
+
+    /// Whether a named parameter may not be assigned.
+    pub fn is_readonly(&self, name: &str) -> bool {
+        predefined_index(name).is_some() || self.readonly.iter().any(|r| r == name)
     }
 
     /// Sets a named parameter in its scope.

@@ -45,6 +45,11 @@ pub struct Setup {
     pub machine_units: Units,
     /// Transcript dialect.
     pub compat: Compat,
+    /// INI values readable as `#<_ini[section]name>` (names lowercased).
+    pub ini_vars: Vec<(String, f64)>,
+    /// Whether an INI file was given (`rs274 -i`): 2.10 then prints one
+    /// `ON_RESET()` at exit instead of two (observed in its test suite).
+    pub ini_loaded: bool,
 }
 
 impl Default for Setup {
@@ -55,6 +60,8 @@ impl Default for Setup {
             subroutine_path: Vec::new(),
             machine_units: Units::Inch,
             compat: Compat::default(),
+            ini_vars: Vec::new(),
+            ini_loaded: false,
         }
     }
 }
@@ -107,6 +114,53 @@ impl Setup {
             self.tools.retain(|t| t.number != tool.number);
             self.tools.push(tool);
         }
+        Ok(())
+    }
+
+    /// Applies the parts of a LinuxCNC INI file the interpreter uses:
+    /// `[RS274NGC] SUBROUTINE_PATH` (colon-separated, relative to `dir`) and,
+    /// with `[RS274NGC] INI_VARS = 1`, every numeric value as `#<_ini[section]name>`.
+    pub fn load_ini(&mut self, text: &str, dir: &std::path::Path) -> Result<(), String> {
+        let mut section = String::new();
+        let mut values = Vec::new();
+        let mut ini_vars = false;
+        for (i, raw) in text.lines().enumerate() {
+            let line = raw.trim();
+            if line.is_empty() || line.starts_with('#') || line.starts_with(';') {
+                continue;
+            }
+            if let Some(name) = line.strip_prefix('[') {
+                let Some(name) = name.strip_suffix(']') else {
+                    return Err(format!("INI line {}: unclosed section header", i + 1));
+                };
+                section = name.trim().to_owned();
+                continue;
+            }
+            let Some((key, value)) = line.split_once('=') else {
+                return Err(format!("INI line {}: expected KEY = VALUE", i + 1));
+            };
+            let (key, value) = (key.trim(), value.trim());
+            if section == "RS274NGC" {
+                match key {
+                    "SUBROUTINE_PATH" => {
+                        self.subroutine_path
+                            .extend(value.split(':').map(|p| dir.join(p)));
+                    }
+                    "INI_VARS" => ini_vars = value == "1",
+                    _ => {}
+                }
+            }
+            if let Ok(v) = value.parse::<f64>() {
+                values.push((
+                    format!("_ini[{}]{}", section.to_lowercase(), key.to_lowercase()),
+                    v,
+                ));
+            }
+        }
+        if ini_vars {
+            self.ini_vars.extend(values);
+        }
+        self.ini_loaded = true;
         Ok(())
     }
 

@@ -207,27 +207,41 @@ impl Printer {
             Op::OptionalProgramStop => "OPTIONAL_PROGRAM_STOP()".into(),
             Op::ProgramEnd => "PROGRAM_END()".into(),
             Op::Finish => "FINISH()".into(),
+            Op::Print(_) => String::new(),
         }
     }
 
     /// One full line: counter, N field and call.
     pub fn line(&mut self, out: &mut String, c: &Canon) {
+        if let Op::Print(text) = &c.op {
+            // rs274 writes PRINT text straight to stdout, without counter.
+            out.push_str(text);
+            out.push('\n');
+            return;
+        }
         let call = self.call(&c.op);
-        self.raw(out, c.n, &call);
+        self.raw(out, c.n.map(|n| (n, c.n_digits)), &call);
     }
 
-    fn raw(&mut self, out: &mut String, n: Option<i64>, call: &str) {
+    fn raw(&mut self, out: &mut String, n: Option<(i64, u8)>, call: &str) {
         self.counter += 1;
         let _ = match n {
             None => writeln!(out, "{:5} N..... {call}", self.counter),
-            Some(n) => writeln!(out, "{:5} N{:<5} {call}", self.counter, n),
+            Some((n, w)) => {
+                let digits = format!("{n:0w$}", w = usize::from(w));
+                writeln!(out, "{:5} N{digits:<5} {call}", self.counter)
+            }
         };
     }
 
-    /// The two `ON_RESET()` lines `rs274` prints when it exits.
-    pub fn exit(&mut self, out: &mut String) {
+    /// The `ON_RESET()` lines `rs274` prints when it exits: 2.9 prints two;
+    /// 2.10 two after a clean run without INI file, else one (as its test
+    /// suite's expected files show).
+    pub fn exit(&mut self, out: &mut String, failed: bool, ini: bool) {
         self.raw(out, None, "ON_RESET()");
-        self.raw(out, None, "ON_RESET()");
+        if self.compat == Compat::V2_9 || !(failed || ini) {
+            self.raw(out, None, "ON_RESET()");
+        }
     }
 }
 
@@ -246,6 +260,6 @@ pub fn transcript(name: &str, src: &str, setup: &Setup) -> Transcript {
             }
         }
     }
-    printer.exit(&mut text);
+    printer.exit(&mut text, error.is_some(), setup.ini_loaded);
     Transcript { text, error }
 }

@@ -345,7 +345,9 @@ impl Interpreter<'_> {
         let file = self.file;
         let mut block = crate::block::Block::default();
         let mut reader = crate::parse::Reader::default();
-        let text: &str = &self.files[file].1;
+        // A subroutine file holds its own subroutine only (LinuxCNC does not
+        // look further into it), so only the main program is scanned ahead.
+        let text: &str = if file == 0 { &self.files[file].1 } else { "" };
         while let Some(line) = crate::source::next_line(text, &mut cur) {
             let span = Span {
                 file: file as u16,

@@ -159,6 +159,8 @@ impl Core {
         }
         let mut a = self.st.pos[ax.0];
         let mut b = self.st.pos[ax.1];
+        // The first hole is approached at the starting height, later ones at the retract height.
+        let mut travel = old_c;
         for _ in 0..repeats {
             match (inc_a, inc_b) {
                 (Some(da), Some(db)) => {
@@ -170,11 +172,12 @@ impl Core {
                     b = block.word(lb).unwrap_or(b);
                 }
             }
-            self.cycle_move(false, ax, a, b, clear);
-            if clear != r {
+            self.cycle_move(false, ax, a, b, travel);
+            if travel != r {
                 self.cycle_move(false, ax, a, b, r);
             }
             self.cycle_body(m, ax, a, b, r, bottom, clear)?;
+            travel = clear;
         }
         if switch {
             let k = self.mm();

@@ -126,6 +126,7 @@ pub(crate) struct Core {
     /// Span and N number of the block being executed, stamped on its output.
     pub span: Span,
     pub n: Option<i64>,
+    pub n_digits: u8,
 }
 
 impl Core {
@@ -136,6 +137,7 @@ impl Core {
             op,
             span: self.span,
             n: self.n,
+            n_digits: self.n_digits,
         });
     }
 
@@ -200,6 +202,36 @@ impl Core {
         for i in 0..6 {
             self.params.set(crate::params::POSITION + i, self.st.pos[i]);
         }
+        let st = &self.st;
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        let p = &mut self.params.predefined;
+        p[..6].copy_from_slice(&st.pos);
+        p[6] = b(st.units == Units::Mm);
+        p[7] = b(st.units == Units::Inch);
+        p[8] = b(st.absolute);
+        p[9] = b(!st.absolute);
+        p[10] = f64::from(st.tool);
+        p[11] = f64::from(st.selected_tool.unwrap_or(-1));
+        p[12] = st.feed_rate;
+        p[13] = st.speed;
+        p[14] = match st.plane {
+            Plane::XY => 170.0,
+            Plane::XZ => 180.0,
+            Plane::YZ => 190.0,
+        };
+        p[15] = 540.0
+            + f64::from(st.origin_index.min(6) - 1) * 10.0
+            + if st.origin_index > 6 {
+                f64::from(st.origin_index - 6)
+            } else {
+                0.0
+            };
+        p[16] = st.motion.map_or(0.0, |m| f64::from(m) / 10.0);
+        (p[18], p[19]) = match self.setup.compat {
+            Compat::V2_9 => (2.9, 0.0),
+            Compat::V2_10 => (2.10, 0.0),
+        };
+        p[20] = f64::from(self.span.line);
     }
 }
 
@@ -232,6 +264,9 @@ impl<'a> Interpreter<'a> {
         {
             var_error = Some(e);
         }
+        for (name, v) in &setup.ini_vars {
+            params.define_readonly(name, *v);
+        }
         let mut it = Interpreter {
             files: vec![(name.to_owned(), Cow::Borrowed(text))],
             file: 0,
@@ -245,6 +280,7 @@ impl<'a> Interpreter<'a> {
                 out: VecDeque::new(),
                 span: Span::default(),
                 n: None,
+                n_digits: 0,
             },
             ctl: ControlState::default(),
             started: false,
@@ -292,6 +328,7 @@ impl<'a> Interpreter<'a> {
         }
         c.st.rotation = c.params.get(base + 9).unwrap_or(0.0);
         c.params.set(crate::params::COORD_SYSTEM, 1.0);
+        c.update_position_params();
     }
 
     /// Reads and executes lines until some output is queued or the program ends.
@@ -331,6 +368,7 @@ impl<'a> Interpreter<'a> {
         }
         self.core.span = span;
         self.core.n = self.block.n;
+        self.core.n_digits = self.block.n_digits;
         if self.block.o.is_some() || skipping {
             return self.control(line.start);
         }
@@ -371,7 +409,7 @@ impl Core {
                     self.params.set(n, v);
                 }
                 crate::block::Target::Named(name) => {
-                    if name.starts_with('_') && crate::interp::modal::is_predefined(&name) {
+                    if name.starts_with('_') && self.params.is_readonly(&name) {
                         return Err(self.err(ErrorKind::Detailed(format!(
                             "Cannot assign to read-only parameter #<{name}>"
                         ))));
@@ -380,10 +418,9 @@ impl Core {
                 }
             }
         }
-        for text in block.prints.drain(..) {
-            // (PRINT,…) goes to the operator's terminal, not to the canon stream.
+        for text in std::mem::take(&mut block.prints) {
             let msg = modal::substitute(&text.trim_start()[6..], &self.params);
-            eprintln!("{msg}");
+            self.emit(Op::Print(msg));
         }
         modal::check_block(self, block)?;
         if let Some(c) = block.comment.take() {

@@ -10,37 +10,6 @@ use crate::error::{ErrorKind, Result};
 use crate::params::Params;
 use crate::setup::Compat;
 
-/// LinuxCNC's predefined read-only globals (`#<_x>`, `#<_metric>`, …) that we provide.
-pub(crate) fn is_predefined(name: &str) -> bool {
-    matches!(
-        name,
-        "_x" | "_y"
-            | "_z"
-            | "_a"
-            | "_b"
-            | "_c"
-            | "_u"
-            | "_v"
-            | "_w"
-            | "_metric"
-            | "_imperial"
-            | "_absolute"
-            | "_incremental"
-            | "_current_tool"
-            | "_selected_tool"
-            | "_feed"
-            | "_rpm"
-            | "_line"
-            | "_motion_mode"
-            | "_plane"
-            | "_ccomp"
-            | "_coord_system"
-            | "_tool_offset"
-            | "_value"
-            | "_value_returned"
-    )
-}
-
 /// `(DEBUG,…)` text with parameters substituted. `%d`, `%f` and `%.Nf` set
 /// the format of the parameters after them (LinuxCNC 2.10 semantics);
 /// otherwise values print as C's `%f` (six decimals).
@@ -121,6 +90,7 @@ fn push_value(out: &mut String, v: f64, fmt: Option<usize>) {
 /// Checks LinuxCNC makes on a whole block before executing it (`check_items`,
 /// `check_other_codes`): words that no code in the block uses.
 pub(crate) fn check_block(core: &Core, block: &Block) -> Result<()> {
+    check_supported(core, block)?;
     let motion = block.g(1).or(if block.has_axis() {
         core.st.motion
     } else {
@@ -201,6 +171,43 @@ pub(crate) fn check_block(core: &Core, block: &Block) -> Result<()> {
     Ok(())
 }
 
+/// Codes LinuxCNC has and this crate rejects by design, found before any
+/// word check so the diagnostic names the real reason.
+fn check_supported(core: &Core, block: &Block) -> Result<()> {
+    let unsupported = |what: &str| Err(core.err(ErrorKind::Unsupported(what.to_owned())));
+    let motion = block.g(1).or(if block.has_axis() {
+        core.st.motion
+    } else {
+        None
+    });
+    match motion {
+        Some(330 | 331) => return unsupported("G33/G33.1 spindle-synchronised motion"),
+        Some(382..=385) if block.g(1).is_some() => {
+            if !block.has_axis() {
+                return Err(core.err(ErrorKind::Semantic("All axes missing with motion code")));
+            }
+            return unsupported("G38 probing");
+        }
+        Some(760) => return unsupported("G76 threading cycle"),
+        Some(50..=53) => return unsupported("G5 splines and NURBS"),
+        Some(700..=721) => return unsupported("G70-G72 lathe cycles"),
+        Some(740) => return unsupported("G74 tapping cycle"),
+        _ => {}
+    }
+    if let Some(m) = block.m(4)
+        && (m == 98 || m == 99)
+    {
+        return unsupported(&format!("M{m} (Fanuc-style subprograms)"));
+    }
+    if block.g(13) == Some(640) && block.has(b'r') {
+        return unsupported("G64 R (trajectory planner mode)");
+    }
+    if matches!(block.g(15), Some(70 | 80)) {
+        return unsupported("G7/G8 lathe diameter/radius mode");
+    }
+    Ok(())
+}
+
 /// The motion a block performs (LinuxCNC `enhance_block`), with its errors.
 pub(crate) fn motion_to_be(core: &Core, block: &Block) -> Result<Option<u16>> {
     let axis = block.has_axis();
@@ -245,11 +252,8 @@ pub(crate) fn motion_to_be(core: &Core, block: &Block) -> Result<Option<u16>> {
 impl Core {
     /// `(MSG,…)`, `(DEBUG,…)` or a plain comment (LinuxCNC `convert_comment`).
     pub(crate) fn comment(&mut self, text: &str) {
-        if let Some(semi) = text.strip_prefix('\0') {
-            // `;` comments: 2.10 reports them as comments, 2.9 drops them.
-            if self.compat() == Compat::V2_10 {
-                self.emit(Op::Comment(semi.trim().to_owned()));
-            }
+        if text.starts_with('\0') {
+            // `;` comments are not canonical comments in LinuxCNC.
             return;
         }
         let head: String = text
@@ -269,8 +273,8 @@ impl Core {
             || head.starts_with("probeclose")
         {
             // File logging directives: no canonical call.
-        } else {
-            self.emit(Op::Comment(text.to_owned()));
+        } else if !text.is_empty() {
+            self.emit(Op::Comment(text.trim_start().to_owned()));
         }
     }
 
@@ -365,7 +369,9 @@ impl Core {
                     self.emit(Op::StopSpindle { spindle: 0 });
                 }
                 _ => {
-                    return Err(self.err(ErrorKind::Unsupported("M19 (spindle orientation)".into())));
+                    return Err(
+                        self.err(ErrorKind::Unsupported("M19 (spindle orientation)".into()))
+                    );
                 }
             }
         }

@@ -46,29 +46,15 @@ impl Core {
         let st = &self.st;
         let mut end = st.pos;
         if block.g(0) == Some(530) {
-            // G53: the words are machine coordinates; express them in the
-            // current system (un-rotate about its origin, remove offsets).
-            let m = self.machine(&st.pos);
-            let k = self.mm();
-            let mut mp = [m.0[0] / k, m.0[1] / k, m.0[2] / k, m.0[3], m.0[4], m.0[5]];
+            // G53: the words are machine coordinates of the controlled point;
+            // axes not given keep their machine position.
+            let mut m = self.controlled(&st.pos);
             for (i, c) in b"xyzabc".iter().enumerate() {
                 if let Some(v) = block.word(*c) {
-                    mp[i] = v;
+                    m[i] = v;
                 }
             }
-            let (x, y) = (mp[0] - st.origin[0], mp[1] - st.origin[1]);
-            let (x, y) = if st.rotation == 0.0 {
-                (x, y)
-            } else {
-                let (s, c) = (-st.rotation).to_radians().sin_cos();
-                (x * c - y * s, x * s + y * c)
-            };
-            end[0] = x - st.axis_offset[0];
-            end[1] = y - st.axis_offset[1];
-            for i in 2..6 {
-                end[i] = mp[i] - st.origin[i] - st.axis_offset[i];
-            }
-            return end;
+            return self.program_of_controlled(&m);
         }
         for (i, c) in b"xyzabc".iter().enumerate() {
             if let Some(v) = block.word(*c) {
@@ -82,7 +68,7 @@ impl Core {
         match m {
             0 | 10 => self.straight(m, block)?,
             20 | 30 => self.arc(m, block)?,
-            800 => {}
+            800 => self.emit(Op::Comment("interpreter: motion mode set to none".into())),
             730 | 810..=890 => self.cycle(m, block)?,
             330 | 331 => {
                 return Err(self.err(ErrorKind::Unsupported(

@@ -17,6 +17,31 @@ impl Core {
         [m.0[0] / k, m.0[1] / k, m.0[2] / k, m.0[3], m.0[4], m.0[5]]
     }
 
+    /// Machine position of the controlled point (tool offset included), program units.
+    pub(crate) fn controlled(&self, p: &[f64; 6]) -> [f64; 6] {
+        let m = self.machine(p);
+        let k = self.mm();
+        let t = &self.st.tool_offset;
+        [
+            m.0[0] / k + t[0],
+            m.0[1] / k + t[1],
+            m.0[2] / k + t[2],
+            m.0[3] + t[3],
+            m.0[4] + t[4],
+            m.0[5] + t[5],
+        ]
+    }
+
+    /// Inverse of [`Core::controlled`].
+    pub(crate) fn program_of_controlled(&self, m: &[f64; 6]) -> [f64; 6] {
+        let t = &self.st.tool_offset;
+        let mut tip = *m;
+        for i in 0..6 {
+            tip[i] -= t[i];
+        }
+        self.program_of_machine(&tip)
+    }
+
     /// Inverse of [`Core::machine`], in program units.
     pub(crate) fn program_of_machine(&self, m: &[f64; 6]) -> [f64; 6] {
         let st = &self.st;
@@ -91,7 +116,7 @@ impl Core {
             100 => self.g10(block),
             280 | 300 => self.go_home(g, block),
             281 | 301 => {
-                let m = self.machine_prog();
+                let m = self.controlled(&self.st.pos);
                 let base = if g == 281 { G28_HOME } else { G30_HOME };
                 let scale = 1.0 / self.user_to_program();
                 for (i, v) in m.iter().enumerate() {
@@ -266,7 +291,7 @@ impl Core {
         for (i, v) in home_m.iter_mut().enumerate() {
             *v = self.params.get(base + i).unwrap_or(0.0) * if i < 3 { scale } else { 1.0 };
         }
-        let home = self.program_of_machine(&home_m);
+        let home = self.program_of_controlled(&home_m);
         let any = block.has_axis();
         let mut end = way;
         for (i, c) in b"xyzabc".iter().enumerate() {

@@ -172,6 +172,7 @@ impl Reader {
                 return Err(cur.err(ErrorKind::LineNumberTooLarge));
             }
             block.n = Some(v as i64);
+            block.n_digits = digits.len().min(255) as u8;
         }
         if cur.peek() == Some(b'o') {
             block.empty = false;
@@ -319,6 +320,10 @@ fn read_oword(cur: &mut Cur, block: &mut Block, skipping: bool) -> Result<()> {
     cur.i += 1;
     let name = if cur.peek() == Some(b'<') {
         expr::read_name(cur)?
+    } else if skipping && !cur.peek().is_some_and(|c| c.is_ascii_digit()) {
+        // A computed name (`o#<n> call`) cannot be evaluated in skipped
+        // code, and cannot start a block either: not an O-word of interest.
+        return Ok(());
     } else {
         let v = expr::read_real_value(cur)?;
         if v < 0.0 || (v - v.round()).abs() > 1e-4 {
@@ -349,6 +354,17 @@ fn read_oword(cur: &mut Cur, block: &mut Block, skipping: bool) -> Result<()> {
         b"if",
     ];
     let Some(k) = KEYWORDS.iter().find(|k| kw.starts_with(k)) else {
+        if skipping {
+            return Ok(());
+        }
+        if rest.is_empty() {
+            return Err(GcodeError::new(
+                ErrorKind::Unsupported(
+                    "O-word program name line (Fanuc-style program number)".into(),
+                ),
+                span,
+            ));
+        }
         return Err(GcodeError::new(ErrorKind::UnknownWord('o'), span));
     };
     cur.i += k.len();
