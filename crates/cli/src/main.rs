@@ -30,6 +30,8 @@ enum Command {
     Fk(cmd::fk::Args),
     /// Validate a machine file and print home joints, conditioning and frame conventions.
     Machine(cmd::machine_info::Args),
+    /// Interpret a G-code program and print its canonical calls as LinuxCNC's `rs274 -g` does.
+    Canon(cmd::canon::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Ik(args) => cmd::ik::run(args),
         Command::Fk(args) => cmd::fk::run(args),
         Command::Machine(args) => cmd::machine_info::run(args),
+        Command::Canon(args) => cmd::canon::run(args),
     };
     match result {
         Ok(code) => code,
