@@ -77,8 +77,8 @@ pub enum ErrorKind {
     TooManyMCodes,
     #[error("Unknown g code used")]
     UnknownGCode,
-    #[error("Unknown m code used")]
-    UnknownMCode,
+    #[error("Unknown m code used: M{0}")]
+    UnknownMCode(u16),
     #[error("unsupported: {0}")]
     Unsupported(String),
     #[error("{0}")]

@@ -57,6 +57,9 @@ pub const PREDEFINED: &[&str] = &[
     "_task",
 ];
 
+/// Index of `_line` in [`Params::predefined`].
+pub const LINE_PREDEF: usize = 20;
+
 /// Index of a predefined parameter in [`Params::predefined`].
 pub fn predefined_index(name: &str) -> Option<usize> {
     PREDEFINED.iter().position(|p| *p == name)

@@ -331,6 +331,7 @@ impl Interpreter<'_> {
             self.core.params.set_named("_value", v);
             self.core.params.set_named("_value_returned", 1.0);
         } else {
+            self.core.params.set_named("_value", 0.0);
             self.core.params.set_named("_value_returned", 0.0);
         }
         self.ctl.loops.truncate(frame.loops);
@@ -416,6 +417,10 @@ impl Interpreter<'_> {
         if !self.ctl.program_started && !self.ctl.percent_open {
             self.ctl.percent_open = true;
             return Ok(());
+        }
+        if !self.ctl.percent_open {
+            // Only a program that opened with `%` may close with one.
+            return Err(self.cerr(ErrorKind::Detailed("Bad character '%' used".into())));
         }
         if self.ctl.skip.is_some() || !self.ctl.frames.is_empty() {
             return Err(self.cerr(ErrorKind::Semantic(

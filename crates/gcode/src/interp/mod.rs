@@ -127,12 +127,22 @@ pub(crate) struct Core {
     pub span: Span,
     pub n: Option<i64>,
     pub n_digits: u8,
+    /// Program coordinates of the last motion end (what canon would report).
+    pub last_commanded: [f64; 6],
+    /// Motions emitted so far.
+    pub motions: u64,
 }
 
 impl Core {
     /// Queues an operation for the current block.
     #[inline]
     pub fn emit(&mut self, op: Op) {
+        if matches!(
+            op,
+            Op::StraightTraverse(_) | Op::StraightFeed(_) | Op::ArcFeed { .. }
+        ) {
+            self.motions += 1;
+        }
         self.out.push_back(Canon {
             op,
             span: self.span,
@@ -231,7 +241,6 @@ impl Core {
             Compat::V2_9 => (2.9, 0.0),
             Compat::V2_10 => (2.10, 0.0),
         };
-        p[20] = f64::from(self.span.line);
     }
 }
 
@@ -281,6 +290,8 @@ impl<'a> Interpreter<'a> {
                 span: Span::default(),
                 n: None,
                 n_digits: 0,
+                last_commanded: [0.0; 6],
+                motions: 0,
             },
             ctl: ControlState::default(),
             started: false,
@@ -354,6 +365,7 @@ impl<'a> Interpreter<'a> {
             col: 1,
         };
         let skipping = self.ctl.skipping();
+        self.core.params.predefined[crate::params::LINE_PREDEF] = f64::from(line.number);
         let kind = self.reader.read(
             line.text,
             span,
@@ -445,8 +457,17 @@ impl Core {
         if block.has(b't') {
             self.tool_select(block)?;
         }
+        let motions = self.motions;
         self.convert_m(block)?;
         self.convert_g(block)?;
+        if self.motions != motions {
+            self.last_commanded = self.st.pos;
+        }
+        if block.m(6) == Some(6) {
+            // rs274 re-reads its position from the canon layer after a tool
+            // change: the last commanded point, whatever offset G43 applied since.
+            self.st.pos = self.last_commanded;
+        }
         self.update_position_params();
         if let Some(m) = block.m(4) {
             return self.convert_stop(m);

@@ -199,6 +199,20 @@ fn check_supported(core: &Core, block: &Block) -> Result<()> {
     {
         return unsupported(&format!("M{m} (Fanuc-style subprograms)"));
     }
+    for (group, what) in [
+        (5, "digital/analog I/O and modal state save"),
+        (9, "override control"),
+        (10, "user-defined M code"),
+    ] {
+        if let Some(m) = block.m(group) {
+            return unsupported(&format!("M{m} ({what})"));
+        }
+    }
+    match (block.m(6), block.m(7)) {
+        (Some(61), _) => return unsupported("M61 (set current tool)"),
+        (_, Some(19)) => return unsupported("M19 (spindle orientation)"),
+        _ => {}
+    }
     if block.g(13) == Some(640) && block.has(b'r') {
         return unsupported("G64 R (trajectory planner mode)");
     }
@@ -215,6 +229,12 @@ pub(crate) fn motion_to_be(core: &Core, block: &Block) -> Result<Option<u16>> {
         block.g(0),
         Some(100) | Some(280) | Some(300) | Some(520) | Some(920)
     );
+    if block.g(0) == Some(530) {
+        let m = block.g(1).or(if axis { core.st.motion } else { None });
+        if !matches!(m, Some(0) | Some(10)) {
+            return Err(core.err(ErrorKind::Semantic("Must use g0 or g1 with g53")));
+        }
+    }
     if let Some(m) = block.g(1) {
         if m == 800 {
             if axis && !covets {
@@ -226,7 +246,7 @@ pub(crate) fn motion_to_be(core: &Core, block: &Block) -> Result<Option<u16>> {
                     "Cannot use two G codes that both use axis values",
                 )));
             }
-            if !axis && m != 0 && m != 10 {
+            if !axis && matches!(m, 330 | 331 | 382..=385 | 760) {
                 return Err(core.err(ErrorKind::Semantic("All axes missing with motion code")));
             }
         }

@@ -176,7 +176,15 @@ impl Reader {
         }
         if cur.peek() == Some(b'o') {
             block.empty = false;
-            return read_oword(&mut cur, block, skipping).map(|()| LineKind::Block);
+            read_oword(&mut cur, block, skipping)?;
+            if block.o.is_none()
+                && !skipping
+                && let Some((text, semi)) = self.comments.pop()
+            {
+                // A program-name line (`O1234 (PART)`) keeps its comment.
+                take_comment(block, text, semi);
+            }
+            return Ok(LineKind::Block);
         }
         if skipping {
             return Ok(LineKind::Block);
@@ -257,10 +265,13 @@ fn read_word(cur: &mut Cur, block: &mut Block) -> Result<()> {
             let code = code as u16;
             let group =
                 g_group(code).ok_or_else(|| GcodeError::new(ErrorKind::UnknownGCode, span))?;
-            if block.g[group].is_some() {
-                return Err(GcodeError::new(ErrorKind::TwoGCodesSameGroup, span));
+            match block.g[group] {
+                // LinuxCNC lets G80 share a line with another motion code, which wins.
+                Some((800, _)) if group == 1 => block.g[group] = Some((code, span)),
+                Some(_) if group == 1 && code == 800 => {}
+                Some(_) => return Err(GcodeError::new(ErrorKind::TwoGCodesSameGroup, span)),
+                None => block.g[group] = Some((code, span)),
             }
-            block.g[group] = Some((code, span));
         }
         b'm' => {
             let v = expr::read_real_value(cur)?;
@@ -269,11 +280,12 @@ fn read_word(cur: &mut Cur, block: &mut Block) -> Result<()> {
                 return Err(GcodeError::new(ErrorKind::NonInteger, span));
             }
             if !(0.0..=199.0).contains(&code) {
-                return Err(GcodeError::new(ErrorKind::UnknownMCode, span));
+                let msg = format!("M-code greater than 199: M{code}");
+                return Err(GcodeError::new(ErrorKind::Detailed(msg), span));
             }
             let code = code as u16;
-            let group =
-                m_group(code).ok_or_else(|| GcodeError::new(ErrorKind::UnknownMCode, span))?;
+            let group = m_group(code)
+                .ok_or_else(|| GcodeError::new(ErrorKind::UnknownMCode(code), span))?;
             if block.m[group].is_some() {
                 return Err(GcodeError::new(ErrorKind::TwoMCodesSameGroup, span));
             }
@@ -358,12 +370,8 @@ fn read_oword(cur: &mut Cur, block: &mut Block, skipping: bool) -> Result<()> {
             return Ok(());
         }
         if rest.is_empty() {
-            return Err(GcodeError::new(
-                ErrorKind::Unsupported(
-                    "O-word program name line (Fanuc-style program number)".into(),
-                ),
-                span,
-            ));
+            // `O1234` / `O<name>` alone names the program; LinuxCNC ignores it.
+            return Ok(());
         }
         return Err(GcodeError::new(ErrorKind::UnknownWord('o'), span));
     };
