@@ -192,6 +192,18 @@ mod tests {
     use super::*;
 
     #[test]
+    fn another_assembly_mode_is_refused() {
+        // Pretend home was in the other mode: every correct solution must now be refused.
+        let mut m = Hexaglide::default_machine();
+        m.home_det_sign = -m.home_det_sign;
+        let q = m.home_joints();
+        assert_eq!(
+            m.fk(&q, &m.home_pose()),
+            Err(FkError::AssemblyModeChanged { home: 1, found: -1 })
+        );
+    }
+
+    #[test]
     fn exp_so3_matches_elementary_rotation() {
         let r = exp_so3(&Vec3::new(0.0, 0.0, 0.4));
         let want = crate::pose::elementary(2, 0.4);

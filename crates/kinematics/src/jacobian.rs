@@ -57,7 +57,15 @@ impl Jacobians {
                 j[(r, c)] /= length;
             }
         }
-        let sv = j.singular_values();
+        // A non-finite entry (an arm exactly perpendicular to its rail, d_ix = 0) would make the
+        // SVD iterate forever; so would some pathological finite inputs without a cap.
+        if !j.iter().all(|v| v.is_finite()) {
+            return f64::INFINITY;
+        }
+        let Some(svd) = nalgebra::SVD::try_new(j, false, false, f64::EPSILON, 200) else {
+            return f64::INFINITY;
+        };
+        let sv = svd.singular_values;
         let max = sv.max();
         let min = sv.min();
         if min > 0.0 { max / min } else { f64::INFINITY }

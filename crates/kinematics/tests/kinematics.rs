@@ -355,6 +355,24 @@ fn both_machines_pass_the_conformance_suite() {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
+    /// Any numbers at all, NaN and infinities included: an answer or a typed error, never a panic.
+    #[test]
+    fn no_panic_on_any_input(v in proptest::array::uniform6(proptest::num::f64::ANY),
+                             w in proptest::array::uniform6(proptest::num::f64::ANY)) {
+        let m = machine();
+        let p = Pose::from_mm_deg(v);
+        let _ = m.ik(&p);
+        let _ = m.check_pose(&p);
+        let _ = m.jacobians(&p).map(|j| j.condition(150.0));
+        let _ = m.fk(&Joints::from(w), &m.home_pose());
+        let _ = m.fk(&m.home_joints(), &p);
+        // Finite but wild joints: the solver gives up cleanly.
+        let q = Joints::from(v.map(|x| if x.is_finite() { x % 5000.0 } else { 0.0 }));
+        if let Ok(sol) = m.fk(&q, &m.home_pose()) {
+            prop_assert!(sol.residual <= 1e-8);
+        }
+    }
+
     #[test]
     fn ik_then_fk_round_trips(x in -250.0..250.0f64, y in -170.0..230.0f64, z in -680.0..-380.0f64,
                               a in -20.0..20.0f64, b in -20.0..20.0f64, c in -20.0..20.0f64) {
