@@ -40,6 +40,7 @@
 pub mod block;
 pub mod canon;
 pub mod error;
+pub mod geometry;
 mod interp;
 pub mod params;
 mod parse;
