@@ -50,7 +50,11 @@ impl Default for Accumulator {
 impl Accumulator {
     /// An empty accumulator.
     pub const fn new() -> Self {
-        Accumulator { buf: [0; MAX_FRAME], len: 0, overflow: false }
+        Accumulator {
+            buf: [0; MAX_FRAME],
+            len: 0,
+            overflow: false,
+        }
     }
 
     /// Bytes held of an incomplete frame.
@@ -79,7 +83,11 @@ impl Accumulator {
                 continue;
             }
             let rest = &input[i..];
-            let result = if self.overflow { Err(FrameError::TooLong) } else { decode_frame(&self.buf[..self.len]) };
+            let result = if self.overflow {
+                Err(FrameError::TooLong)
+            } else {
+                decode_frame(&self.buf[..self.len])
+            };
             self.len = 0;
             self.overflow = false;
             return match result {

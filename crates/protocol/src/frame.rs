@@ -63,7 +63,9 @@ pub enum FrameError {
 /// delimiter included. `buf` of [`MAX_FRAME`] bytes always suffices.
 pub fn encode_frame<'b>(seq: Seq, msg: &Msg, buf: &'b mut [u8]) -> Result<&'b [u8], FrameError> {
     let mut raw = [0u8; MAX_RAW];
-    let len = msg.write_payload(&mut raw[4..4 + MAX_PAYLOAD]).map_err(|_| FrameError::BufferTooSmall)?;
+    let len = msg
+        .write_payload(&mut raw[4..4 + MAX_PAYLOAD])
+        .map_err(|_| FrameError::BufferTooSmall)?;
     raw[0] = PROTOCOL_VERSION;
     raw[1] = seq.0;
     raw[2] = msg.type_id();
@@ -109,7 +111,10 @@ pub(crate) fn decode_raw(raw: &[u8]) -> Result<(Seq, Msg), FrameError> {
     let declared = raw[3];
     let payload = &raw[4..body];
     if declared as usize != payload.len() {
-        return Err(FrameError::Length { declared, actual: payload.len() });
+        return Err(FrameError::Length {
+            declared,
+            actual: payload.len(),
+        });
     }
     let msg = Msg::read_payload(raw[2], payload)?;
     Ok((Seq(raw[1]), msg))

@@ -29,10 +29,12 @@ pub mod reliable;
 mod wire;
 
 pub use accumulator::{Accumulator, Feed};
-pub use frame::{FrameError, MAX_FRAME, MAX_PAYLOAD, MAX_RAW, PROTOCOL_VERSION, decode_frame, encode_frame};
+pub use frame::{
+    FrameError, MAX_FRAME, MAX_PAYLOAD, MAX_RAW, PROTOCOL_VERSION, decode_frame, encode_frame,
+};
 pub use msg::{
-    AxisConfig, AxisTelemetry, Config, Fault, Identity, Knot, MAX_AXES, Msg, Param, PerAxis, RejectReason, Segment,
-    State, Telemetry,
+    AxisConfig, AxisTelemetry, Config, Fault, Identity, Knot, MAX_AXES, Msg, Param, PerAxis,
+    RejectReason, Segment, State, Telemetry,
 };
 pub use reliable::{Micros, Receiver, Sender, Verdict};
 

@@ -25,7 +25,10 @@ impl<T: Copy + Default> PerAxis<T> {
         let mut a = [T::default(); MAX_AXES];
         let n = items.len().min(MAX_AXES);
         a[..n].copy_from_slice(&items[..n]);
-        PerAxis { len: n as u8, items: a }
+        PerAxis {
+            len: n as u8,
+            items: a,
+        }
     }
 }
 
@@ -249,7 +252,11 @@ impl Fault {
     pub fn is_hard(self) -> bool {
         matches!(
             self,
-            Fault::FollowingError | Fault::LimitSwitch | Fault::EStopInput | Fault::EStopCommand | Fault::DriveFault
+            Fault::FollowingError
+                | Fault::LimitSwitch
+                | Fault::EStopInput
+                | Fault::EStopCommand
+                | Fault::DriveFault
         )
     }
 }
@@ -555,7 +562,11 @@ impl Msg {
         let field = PayloadError::Field(ty);
         let axes_count = |r: &mut Reader| -> Result<usize, PayloadError> {
             let n = r.u8().ok_or(short)? as usize;
-            if n == 0 || n > MAX_AXES { Err(field) } else { Ok(n) }
+            if n == 0 || n > MAX_AXES {
+                Err(field)
+            } else {
+                Ok(n)
+            }
         };
         let msg = match ty {
             0x01 => Msg::Identify,
@@ -591,16 +602,29 @@ impl Msg {
                 let duration = r.u32().ok_or(short)?;
                 let flags = r.u8().ok_or(short)?;
                 let n = axes_count(&mut r)?;
-                let mut end = PerAxis { len: n as u8, items: [Knot::default(); MAX_AXES] };
+                let mut end = PerAxis {
+                    len: n as u8,
+                    items: [Knot::default(); MAX_AXES],
+                };
                 for k in end.as_mut_slice() {
-                    *k = Knot { pos: r.i32().ok_or(short)?, vel: r.i32().ok_or(short)? };
+                    *k = Knot {
+                        pos: r.i32().ok_or(short)?,
+                        vel: r.i32().ok_or(short)?,
+                    };
                 }
-                Msg::Segment(Segment { start, duration, flags, end })
+                Msg::Segment(Segment {
+                    start,
+                    duration,
+                    flags,
+                    end,
+                })
             }
             0x06 => Msg::Start,
             0x07 => Msg::FeedHold,
             0x08 => Msg::Resume,
-            0x09 => Msg::FeedOverride { permille: r.u16().ok_or(short)? },
+            0x09 => Msg::FeedOverride {
+                permille: r.u16().ok_or(short)?,
+            },
             0x0A => Msg::Abort,
             0x0B => Msg::EStop,
             0x0C => Msg::ClearFault,
@@ -611,7 +635,10 @@ impl Msg {
             },
             0x0E => {
                 let n = axes_count(&mut r)?;
-                let mut p = PerAxis { len: n as u8, items: [0; MAX_AXES] };
+                let mut p = PerAxis {
+                    len: n as u8,
+                    items: [0; MAX_AXES],
+                };
                 for v in p.as_mut_slice() {
                     *v = r.i32().ok_or(short)?;
                 }
@@ -643,7 +670,10 @@ impl Msg {
                     _ => return Err(field),
                 };
                 let n = axes_count(&mut r)?;
-                let mut axes = PerAxis { len: n as u8, items: [AxisTelemetry::default(); MAX_AXES] };
+                let mut axes = PerAxis {
+                    len: n as u8,
+                    items: [AxisTelemetry::default(); MAX_AXES],
+                };
                 for a in axes.as_mut_slice() {
                     *a = AxisTelemetry {
                         encoder: r.i32().ok_or(short)?,

@@ -52,7 +52,12 @@ struct Slot {
     transmissions: u32,
 }
 
-const EMPTY: Slot = Slot { bytes: [0; MAX_FRAME], len: 0, sent_at: Micros(0), transmissions: 0 };
+const EMPTY: Slot = Slot {
+    bytes: [0; MAX_FRAME],
+    len: 0,
+    sent_at: Micros(0),
+    transmissions: 0,
+};
 
 /// Counters for diagnostics and tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -93,7 +98,10 @@ impl<const W: usize> Default for Sender<W> {
 }
 
 impl<const W: usize> Sender<W> {
-    const WINDOW_OK: () = assert!(W > 0 && W < 128, "window must be 1..=127 (half the sequence space)");
+    const WINDOW_OK: () = assert!(
+        W > 0 && W < 128,
+        "window must be 1..=127 (half the sequence space)"
+    );
 
     /// A sender whose first frame gets seq 0.
     pub fn new() -> Self {
@@ -260,7 +268,10 @@ pub struct Receiver {
 impl Receiver {
     /// A receiver expecting seq 0.
     pub const fn new() -> Self {
-        Receiver { expected: Seq(0), nak_sent: false }
+        Receiver {
+            expected: Seq(0),
+            nak_sent: false,
+        }
     }
 
     /// The next sequence number expected: the value for every MCU frame's seq byte.

@@ -22,7 +22,10 @@ impl<'a> Writer<'a> {
     }
     pub(crate) fn bytes(&mut self, b: &[u8]) -> Result<(), Full> {
         let end = self.pos + b.len();
-        self.buf.get_mut(self.pos..end).ok_or(Full)?.copy_from_slice(b);
+        self.buf
+            .get_mut(self.pos..end)
+            .ok_or(Full)?
+            .copy_from_slice(b);
         self.pos = end;
         Ok(())
     }

@@ -10,8 +10,18 @@ fn frame(seq: u8, msg: &Msg) -> Vec<u8> {
 }
 
 fn seg(i: u32) -> Msg {
-    let end = PerAxis::from_slice(&[Knot { pos: i as i32 * 7, vel: -(i as i32) }; 6]);
-    Msg::Segment(Segment { start: i * 1000, duration: 1000, flags: 0, end })
+    let end = PerAxis::from_slice(
+        &[Knot {
+            pos: i as i32 * 7,
+            vel: -(i as i32),
+        }; 6],
+    );
+    Msg::Segment(Segment {
+        start: i * 1000,
+        duration: 1000,
+        flags: 0,
+        end,
+    })
 }
 
 /// Feeds `stream` in chunks of `chunk` bytes; returns good frames and drop count.

@@ -14,8 +14,14 @@ fn window_is_bounded() {
     for _ in 0..4 {
         s.push(&Msg::Heartbeat).unwrap();
     }
-    assert_eq!(s.push(&Msg::Heartbeat), Err(reliable::SendError::WindowFull));
-    assert_eq!(s.push(&Msg::Ack), Err(reliable::SendError::NotACommand(0x81)));
+    assert_eq!(
+        s.push(&Msg::Heartbeat),
+        Err(reliable::SendError::WindowFull)
+    );
+    assert_eq!(
+        s.push(&Msg::Ack),
+        Err(reliable::SendError::NotACommand(0x81))
+    );
 }
 
 #[test]
@@ -25,7 +31,9 @@ fn ack_frees_window_and_timeout_resends_from_oldest() {
         s.push(&Msg::Heartbeat).unwrap();
     }
     let t0 = Micros(1_000);
-    let sent: Vec<Seq> = (0..3).map(|_| hb_frame_seq(s.poll_transmit(t0).unwrap())).collect();
+    let sent: Vec<Seq> = (0..3)
+        .map(|_| hb_frame_seq(s.poll_transmit(t0).unwrap()))
+        .collect();
     assert_eq!(sent, [Seq(0), Seq(1), Seq(2)]);
     assert!(s.poll_transmit(t0).is_none());
     s.on_ack(Seq(1), Micros(3_000)); // frame 0 arrived
@@ -38,7 +46,11 @@ fn ack_frees_window_and_timeout_resends_from_oldest() {
     assert_eq!(hb_frame_seq(s.poll_transmit(t1).unwrap()), Seq(1));
     assert_eq!(hb_frame_seq(s.poll_transmit(t1).unwrap()), Seq(2));
     assert!(s.poll_transmit(t1).is_none());
-    assert_eq!(s.rto_us(), (2 * rto).min(reliable::RTO_MAX_US), "backoff doubles the RTO");
+    assert_eq!(
+        s.rto_us(),
+        (2 * rto).min(reliable::RTO_MAX_US),
+        "backoff doubles the RTO"
+    );
     s.on_ack(Seq(3), Micros(t1.0 + 2_000));
     assert_eq!(s.in_flight(), 0);
     assert_eq!(s.stats().retransmitted, 2);
@@ -65,14 +77,25 @@ fn exactly_once_in_order_over_a_lossy_channel() {
     let mut s: Sender<8> = Sender::new();
     let mut r = Receiver::new();
     let total = 500u32;
-    let (mut queued, mut delivered, mut now, mut n) = (0u32, Vec::new(), 0u64, 0x9E37_79B9_7F4A_7C15u64);
+    let (mut queued, mut delivered, mut now, mut n) =
+        (0u32, Vec::new(), 0u64, 0x9E37_79B9_7F4A_7C15u64);
     let mut to_mcu: Vec<(u64, Vec<u8>)> = Vec::new();
     let mut to_host: Vec<(u64, Msg, Seq)> = Vec::new();
     while delivered.len() < total as usize {
         now += 100;
-        assert!(now < 60_000_000, "stalled at {} delivered, {:?} rto {} inflight {}", delivered.len(), s.stats(), s.rto_us(), s.in_flight());
+        assert!(
+            now < 60_000_000,
+            "stalled at {} delivered, {:?} rto {} inflight {}",
+            delivered.len(),
+            s.stats(),
+            s.rto_us(),
+            s.in_flight()
+        );
         while queued < total && s.has_room() {
-            s.push(&Msg::FeedOverride { permille: queued as u16 }).unwrap();
+            s.push(&Msg::FeedOverride {
+                permille: queued as u16,
+            })
+            .unwrap();
             queued += 1;
         }
         while let Some(f) = s.poll_transmit(Micros(now)) {
@@ -106,7 +129,9 @@ fn exactly_once_in_order_over_a_lossy_channel() {
             }
         }
     }
-    let expect: Vec<Msg> = (0..total).map(|i| Msg::FeedOverride { permille: i as u16 }).collect();
+    let expect: Vec<Msg> = (0..total)
+        .map(|i| Msg::FeedOverride { permille: i as u16 })
+        .collect();
     assert_eq!(delivered, expect, "every command once, in order");
     assert!(s.stats().retransmitted > 0);
 }
@@ -117,8 +142,14 @@ fn receiver_discards_duplicates_and_naks_once() {
     assert_eq!(r.classify(Seq(0), &Msg::Start), Verdict::Deliver);
     r.accept();
     assert_eq!(r.classify(Seq(0), &Msg::Start), Verdict::Duplicate);
-    assert_eq!(r.classify(Seq(2), &Msg::Start), Verdict::OutOfOrder { nak: true });
-    assert_eq!(r.classify(Seq(3), &Msg::Start), Verdict::OutOfOrder { nak: false });
+    assert_eq!(
+        r.classify(Seq(2), &Msg::Start),
+        Verdict::OutOfOrder { nak: true }
+    );
+    assert_eq!(
+        r.classify(Seq(3), &Msg::Start),
+        Verdict::OutOfOrder { nak: false }
+    );
     assert!(!r.on_corrupt());
     assert_eq!(r.classify(Seq(1), &Msg::Start), Verdict::Deliver);
     r.accept();

@@ -6,7 +6,9 @@ use proptest::prelude::*;
 use protocol::*;
 
 fn unhex(s: &str) -> Vec<u8> {
-    s.split_whitespace().map(|b| u8::from_str_radix(b, 16).unwrap()).collect()
+    s.split_whitespace()
+        .map(|b| u8::from_str_radix(b, 16).unwrap())
+        .collect()
 }
 
 #[track_caller]
@@ -43,24 +45,50 @@ fn heartbeat() {
 }
 #[test]
 fn configure() {
-    let c = Config { axes: 6, watchdog_ms: 100, stop_ms: 200, telemetry_every: 50 };
-    wire(1, Msg::Configure(c), "07 01 01 03 07 06 64 02 c8 02 32 05 20 da bf d8 00");
+    let c = Config {
+        axes: 6,
+        watchdog_ms: 100,
+        stop_ms: 200,
+        telemetry_every: 50,
+    };
+    wire(
+        1,
+        Msg::Configure(c),
+        "07 01 01 03 07 06 64 02 c8 02 32 05 20 da bf d8 00",
+    );
 }
 #[test]
 fn configure_axis() {
     wire(
         2,
-        Msg::ConfigureAxis { axis: 2, cfg: axis_cfg() },
+        Msg::ConfigureAxis {
+            axis: 2,
+            cfg: axis_cfg(),
+        },
         "06 01 02 04 2b 02 01 03 48 42 01 03 48 43 01 03 80 3f 01 01 01 01 04 60 6a 47 09 08 e0 29 ec ff 20 d6 13 \
          04 20 a1 07 02 c8 01 01 03 d0 07 01 05 1a 2a 9e 43 00",
     );
 }
 #[test]
 fn segment() {
-    let end = PerAxis::from_slice(&[Knot { pos: 1000, vel: 250_000 }, Knot { pos: -500, vel: -125_000 }]);
+    let end = PerAxis::from_slice(&[
+        Knot {
+            pos: 1000,
+            vel: 250_000,
+        },
+        Knot {
+            pos: -500,
+            vel: -125_000,
+        },
+    ]);
     wire(
         3,
-        Msg::Segment(Segment { start: 4000, duration: 2000, flags: 0, end }),
+        Msg::Segment(Segment {
+            start: 4000,
+            duration: 2000,
+            flags: 0,
+            end,
+        }),
         "07 01 03 05 1a a0 0f 01 03 d0 07 01 01 04 02 e8 03 01 04 90 d0 03 0d 0c fe ff ff b8 17 fe ff ce 51 9d d5 00",
     );
 }
@@ -69,7 +97,12 @@ fn segment_end() {
     let end = PerAxis::from_slice(&[Knot { pos: 1500, vel: 0 }]);
     wire(
         4,
-        Msg::Segment(Segment { start: 6000, duration: 2000, flags: Segment::END, end }),
+        Msg::Segment(Segment {
+            start: 6000,
+            duration: 2000,
+            flags: Segment::END,
+            end,
+        }),
         "07 01 04 05 12 70 17 01 03 d0 07 01 05 01 01 dc 05 01 01 01 01 01 05 af 5c 17 3d 00",
     );
 }
@@ -87,7 +120,11 @@ fn resume() {
 }
 #[test]
 fn feed_override() {
-    wire(9, Msg::FeedOverride { permille: 500 }, "0b 01 09 09 02 f4 01 bc 9f d5 0e 00");
+    wire(
+        9,
+        Msg::FeedOverride { permille: 500 },
+        "0b 01 09 09 02 f4 01 bc 9f d5 0e 00",
+    );
 }
 #[test]
 fn abort() {
@@ -103,7 +140,15 @@ fn clear_fault() {
 }
 #[test]
 fn set_param() {
-    wire(13, Msg::SetParam { axis: 1, param: Param::Kp, value: 80.0 }, "06 01 0d 0d 06 01 01 01 07 a0 42 04 8b 5b f8 00");
+    wire(
+        13,
+        Msg::SetParam {
+            axis: 1,
+            param: Param::Kp,
+            value: 80.0,
+        },
+        "06 01 0d 0d 06 01 01 01 07 a0 42 04 8b 5b f8 00",
+    );
 }
 #[test]
 fn set_position() {
@@ -123,14 +168,34 @@ fn nak() {
 }
 #[test]
 fn identity() {
-    let id = Identity { protocol: 1, max_axes: 6, tick_hz: 1_000_000, servo_period: 200, queue_capacity: 128 };
-    wire(1, Msg::Identity(id), "0a 01 01 83 0c 01 06 40 42 0f 02 c8 01 01 02 80 05 dd ce 56 9c 00");
+    let id = Identity {
+        protocol: 1,
+        max_axes: 6,
+        tick_hz: 1_000_000,
+        servo_period: 200,
+        queue_capacity: 128,
+    };
+    wire(
+        1,
+        Msg::Identity(id),
+        "0a 01 01 83 0c 01 06 40 42 0f 02 c8 01 01 02 80 05 dd ce 56 9c 00",
+    );
 }
 #[test]
 fn telemetry() {
     let axes = PerAxis::from_slice(&[
-        AxisTelemetry { encoder: 1000, commanded: 1003, ferror: 3, dac: 2100 },
-        AxisTelemetry { encoder: -20, commanded: -22, ferror: -2, dac: 2040 },
+        AxisTelemetry {
+            encoder: 1000,
+            commanded: 1003,
+            ferror: 3,
+            dac: 2100,
+        },
+        AxisTelemetry {
+            encoder: -20,
+            commanded: -22,
+            ferror: -2,
+            dac: 2040,
+        },
     ]);
     let t = Telemetry {
         clock: 123_456,
@@ -155,7 +220,14 @@ fn telemetry() {
 }
 #[test]
 fn rejected() {
-    wire(6, Msg::Rejected { seq: 5, reason: RejectReason::Gap }, "0b 01 06 85 02 05 03 3e b0 a3 c8 00");
+    wire(
+        6,
+        Msg::Rejected {
+            seq: 5,
+            reason: RejectReason::Gap,
+        },
+        "0b 01 06 85 02 05 03 3e b0 a3 c8 00",
+    );
 }
 
 /// Fault, state and reject codes are part of the wire format: pinned.
@@ -197,13 +269,25 @@ fn rejects_wrong_version_length_and_type() {
     assert_eq!(decode_frame(&stuff(&raw)), Err(FrameError::Version(2)));
     let mut raw = vec![1u8, 0, 1, 1, 9];
     raw.extend_from_slice(&crc32(&raw).to_le_bytes());
-    assert!(matches!(decode_frame(&stuff(&raw)), Err(FrameError::Payload(_))));
+    assert!(matches!(
+        decode_frame(&stuff(&raw)),
+        Err(FrameError::Payload(_))
+    ));
     let mut raw = vec![1u8, 0, 0x40, 0];
     raw.extend_from_slice(&crc32(&raw).to_le_bytes());
-    assert!(matches!(decode_frame(&stuff(&raw)), Err(FrameError::Payload(_))));
+    assert!(matches!(
+        decode_frame(&stuff(&raw)),
+        Err(FrameError::Payload(_))
+    ));
     let mut raw = vec![1u8, 0, 1, 3];
     raw.extend_from_slice(&crc32(&raw).to_le_bytes());
-    assert_eq!(decode_frame(&stuff(&raw)), Err(FrameError::Length { declared: 3, actual: 0 }));
+    assert_eq!(
+        decode_frame(&stuff(&raw)),
+        Err(FrameError::Length {
+            declared: 3,
+            actual: 0
+        })
+    );
     assert_eq!(decode_frame(&[0x01, 0x00]), Err(FrameError::TooShort(0)));
 }
 
@@ -213,7 +297,11 @@ fn crc32(data: &[u8]) -> u32 {
     for &b in data {
         c ^= b as u32;
         for _ in 0..8 {
-            c = if c & 1 != 0 { (c >> 1) ^ 0xEDB8_8320 } else { c >> 1 };
+            c = if c & 1 != 0 {
+                (c >> 1) ^ 0xEDB8_8320
+            } else {
+                c >> 1
+            };
         }
     }
     !c
@@ -248,7 +336,9 @@ pub fn arb_msg() -> impl Strategy<Value = Msg> {
         any::<u32>(),
         any::<u32>(),
     )
-        .prop_filter("NaN != NaN", |t| [t.0, t.1, t.2, t.3, t.4].iter().all(|v| !v.is_nan()))
+        .prop_filter("NaN != NaN", |t| {
+            [t.0, t.1, t.2, t.3, t.4].iter().all(|v| !v.is_nan())
+        })
         .prop_map(|t| AxisConfig {
             kp: t.0,
             ki: t.1,
@@ -262,8 +352,14 @@ pub fn arb_msg() -> impl Strategy<Value = Msg> {
             ferror_min: t.9,
             ferror_max: t.10,
         });
-    let tel_axis = (any::<i32>(), any::<i32>(), any::<i32>(), any::<u16>())
-        .prop_map(|(encoder, commanded, ferror, dac)| AxisTelemetry { encoder, commanded, ferror, dac });
+    let tel_axis = (any::<i32>(), any::<i32>(), any::<i32>(), any::<u16>()).prop_map(
+        |(encoder, commanded, ferror, dac)| AxisTelemetry {
+            encoder,
+            commanded,
+            ferror,
+            dac,
+        },
+    );
     prop_oneof![
         Just(Msg::Identify),
         Just(Msg::Heartbeat),
@@ -275,28 +371,74 @@ pub fn arb_msg() -> impl Strategy<Value = Msg> {
         Just(Msg::ClearFault),
         Just(Msg::Ack),
         Just(Msg::Nak),
-        (any::<u8>(), any::<u16>(), any::<u16>(), any::<u16>()).prop_map(|(axes, watchdog_ms, stop_ms, t)| {
-            Msg::Configure(Config { axes, watchdog_ms, stop_ms, telemetry_every: t })
-        }),
-        (any::<u8>(), cfg).prop_map(|(axis, cfg)| Msg::ConfigureAxis { axis, cfg }),
-        (any::<u32>(), any::<u32>(), any::<u8>(), prop::collection::vec(knot, 1..=6)).prop_map(
-            |(start, duration, flags, k)| Msg::Segment(Segment { start, duration, flags, end: PerAxis::from_slice(&k) })
+        (any::<u8>(), any::<u16>(), any::<u16>(), any::<u16>()).prop_map(
+            |(axes, watchdog_ms, stop_ms, t)| {
+                Msg::Configure(Config {
+                    axes,
+                    watchdog_ms,
+                    stop_ms,
+                    telemetry_every: t,
+                })
+            }
         ),
-        any::<u16>().prop_map(|permille| Msg::FeedOverride { permille }),
-        (any::<u8>(), 0u8..=8, any::<f32>().prop_filter("NaN", |v| !v.is_nan())).prop_map(|(axis, p, value)| {
-            Msg::SetParam { axis, param: Param::from_code(p).unwrap(), value }
-        }),
-        prop::collection::vec(any::<i32>(), 1..=6).prop_map(|p| Msg::SetPosition(PerAxis::from_slice(&p))),
-        (any::<u8>(), any::<u8>(), any::<u32>(), any::<u32>(), any::<u16>()).prop_map(|t| Msg::Identity(Identity {
-            protocol: t.0,
-            max_axes: t.1,
-            tick_hz: t.2,
-            servo_period: t.3,
-            queue_capacity: t.4
-        })),
+        (any::<u8>(), cfg).prop_map(|(axis, cfg)| Msg::ConfigureAxis { axis, cfg }),
         (
-            (any::<u32>(), any::<u32>(), 0u8..=5, 0u8..=8, any::<u8>(), any::<u16>()),
-            (any::<u32>(), any::<u16>(), any::<u32>(), any::<u32>(), any::<bool>()),
+            any::<u32>(),
+            any::<u32>(),
+            any::<u8>(),
+            prop::collection::vec(knot, 1..=6)
+        )
+            .prop_map(|(start, duration, flags, k)| Msg::Segment(Segment {
+                start,
+                duration,
+                flags,
+                end: PerAxis::from_slice(&k)
+            })),
+        any::<u16>().prop_map(|permille| Msg::FeedOverride { permille }),
+        (
+            any::<u8>(),
+            0u8..=8,
+            any::<f32>().prop_filter("NaN", |v| !v.is_nan())
+        )
+            .prop_map(|(axis, p, value)| {
+                Msg::SetParam {
+                    axis,
+                    param: Param::from_code(p).unwrap(),
+                    value,
+                }
+            }),
+        prop::collection::vec(any::<i32>(), 1..=6)
+            .prop_map(|p| Msg::SetPosition(PerAxis::from_slice(&p))),
+        (
+            any::<u8>(),
+            any::<u8>(),
+            any::<u32>(),
+            any::<u32>(),
+            any::<u16>()
+        )
+            .prop_map(|t| Msg::Identity(Identity {
+                protocol: t.0,
+                max_axes: t.1,
+                tick_hz: t.2,
+                servo_period: t.3,
+                queue_capacity: t.4
+            })),
+        (
+            (
+                any::<u32>(),
+                any::<u32>(),
+                0u8..=5,
+                0u8..=8,
+                any::<u8>(),
+                any::<u16>()
+            ),
+            (
+                any::<u32>(),
+                any::<u16>(),
+                any::<u32>(),
+                any::<u32>(),
+                any::<bool>()
+            ),
             prop::collection::vec(tel_axis, 1..=6)
         )
             .prop_map(|(a, b, ax)| Msg::Telemetry(Telemetry {
@@ -313,8 +455,10 @@ pub fn arb_msg() -> impl Strategy<Value = Msg> {
                 enabled: b.4,
                 axes: PerAxis::from_slice(&ax),
             })),
-        (any::<u8>(), 1u8..=7)
-            .prop_map(|(seq, r)| Msg::Rejected { seq, reason: RejectReason::from_code(r).unwrap() }),
+        (any::<u8>(), 1u8..=7).prop_map(|(seq, r)| Msg::Rejected {
+            seq,
+            reason: RejectReason::from_code(r).unwrap()
+        }),
     ]
 }
 

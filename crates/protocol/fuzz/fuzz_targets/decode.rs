@@ -16,8 +16,12 @@ fuzz_target!(|data: &[u8]| {
             Feed::Dropped { rest, .. } => input = rest,
             Feed::Frame { seq, msg, rest } => {
                 let mut buf = [0u8; MAX_FRAME];
-                let again = encode_frame(seq, &msg, &mut buf).expect("a decoded message re-encodes");
-                assert_eq!(protocol::decode_frame(again).expect("re-decodes"), (seq, msg));
+                let again =
+                    encode_frame(seq, &msg, &mut buf).expect("a decoded message re-encodes");
+                assert_eq!(
+                    protocol::decode_frame(again).expect("re-decodes"),
+                    (seq, msg)
+                );
                 input = rest;
             }
         }
