@@ -48,6 +48,43 @@ impl Printer {
         v / self.units.mm()
     }
 
+    /// Follows an operation without printing it, keeping `rs274`'s canon
+    /// position: the last motion end in program coordinates, shifted (not
+    /// rotated) when offsets change and rescaled when units change — what
+    /// LinuxCNC re-reads after a tool change.
+    pub(crate) fn observe(&mut self, op: &Op, pos: &mut [f64; 6]) {
+        match op {
+            Op::UseLengthUnits(u) => {
+                let k = self.units.mm() / u.mm();
+                for p in pos.iter_mut().take(3) {
+                    *p *= k;
+                }
+                self.units = *u;
+            }
+            Op::SetG5xOffset { offset, .. } => {
+                self.shift(pos, &self.origin.clone(), offset);
+                self.origin = *offset;
+            }
+            Op::SetG92Offset(p) => {
+                self.shift(pos, &self.g92.clone(), p);
+                self.g92 = *p;
+            }
+            Op::SetXyRotation(r) => self.rotation = *r,
+            Op::StraightTraverse(p) | Op::StraightFeed(p) | Op::ArcFeed { end: p, .. } => {
+                *pos = self.program(p)
+            }
+            _ => {}
+        }
+    }
+
+    fn shift(&self, pos: &mut [f64; 6], old: &Pose, new: &Pose) {
+        let k = self.units.mm();
+        for i in 0..6 {
+            let d = old.0[i] - new.0[i];
+            pos[i] += if i < 3 { d / k } else { d };
+        }
+    }
+
     /// Machine mm → program coordinates, undoing `R·(p + g92) + g5x`.
     fn program(&self, m: &Pose) -> [f64; 6] {
         let k = self.units.mm();
@@ -228,8 +265,9 @@ impl Printer {
         let _ = match n {
             None => writeln!(out, "{:5} N..... {call}", self.counter),
             Some((n, w)) => {
+                // rs274 pads the digits to six columns, then the call.
                 let digits = format!("{n:0w$}", w = usize::from(w));
-                writeln!(out, "{:5} N{digits:<5} {call}", self.counter)
+                writeln!(out, "{:5} N{digits:<6}{call}", self.counter)
             }
         };
     }

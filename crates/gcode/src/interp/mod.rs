@@ -100,7 +100,7 @@ impl State {
             speed: 0.0,
             spindle_on: false,
             motion: None,
-            retract_old_z: true,
+            retract_old_z: false,
             cycle: cycles::CycleState::default(),
             control: MotionMode::Continuous,
             tolerance: 0.0,
@@ -127,22 +127,17 @@ pub(crate) struct Core {
     pub span: Span,
     pub n: Option<i64>,
     pub n_digits: u8,
-    /// Program coordinates of the last motion end (what canon would report).
-    pub last_commanded: [f64; 6],
-    /// Motions emitted so far.
-    pub motions: u64,
+    /// What `rs274`'s canon layer believes the position is (see `Printer::observe`).
+    pub canon_pos: [f64; 6],
+    /// Follows the emitted stream for `canon_pos`.
+    pub canon: crate::transcript::Printer,
 }
 
 impl Core {
     /// Queues an operation for the current block.
     #[inline]
     pub fn emit(&mut self, op: Op) {
-        if matches!(
-            op,
-            Op::StraightTraverse(_) | Op::StraightFeed(_) | Op::ArcFeed { .. }
-        ) {
-            self.motions += 1;
-        }
+        self.canon.observe(&op, &mut self.canon_pos);
         self.out.push_back(Canon {
             op,
             span: self.span,
@@ -290,8 +285,8 @@ impl<'a> Interpreter<'a> {
                 span: Span::default(),
                 n: None,
                 n_digits: 0,
-                last_commanded: [0.0; 6],
-                motions: 0,
+                canon_pos: [0.0; 6],
+                canon: crate::transcript::Printer::new(Compat::V2_10),
             },
             ctl: ControlState::default(),
             started: false,
@@ -457,16 +452,12 @@ impl Core {
         if block.has(b't') {
             self.tool_select(block)?;
         }
-        let motions = self.motions;
         self.convert_m(block)?;
         self.convert_g(block)?;
-        if self.motions != motions {
-            self.last_commanded = self.st.pos;
-        }
         if block.m(6) == Some(6) {
             // rs274 re-reads its position from the canon layer after a tool
-            // change: the last commanded point, whatever offset G43 applied since.
-            self.st.pos = self.last_commanded;
+            // change, which knows nothing of tool length offsets.
+            self.st.pos = self.canon_pos;
         }
         self.update_position_params();
         if let Some(m) = block.m(4) {

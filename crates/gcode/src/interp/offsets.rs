@@ -9,6 +9,15 @@ use crate::canon::Op;
 use crate::error::{ErrorKind, Result};
 use crate::params::{G28_HOME, G30_HOME, G54_BASE, G92_FLAG};
 
+/// Rotates (x, y) by `deg` degrees about the origin.
+fn rotate(x: f64, y: f64, deg: f64) -> (f64, f64) {
+    if deg == 0.0 {
+        return (x, y);
+    }
+    let (s, c) = deg.to_radians().sin_cos();
+    (x * c - y * s, x * s + y * c)
+}
+
 impl Core {
     /// Program-unit machine position of the current point (no tool offset).
     fn machine_prog(&self) -> [f64; 6] {
@@ -256,10 +265,23 @@ impl Core {
         }
         self.params.set(base + 9, rotation);
         if current {
-            let m = self.machine_prog();
+            // LinuxCNC re-expresses the current point in the new system but
+            // leaves the G92 offset out of the rotation (unlike G54…G59.3
+            // selection): p' = R(−r')·(R(r)·p + o − o'). Verified against rs274.
+            let st = &mut self.st;
+            let (x, y) = rotate(st.pos[0], st.pos[1], st.rotation);
+            let (x, y) = rotate(
+                x + st.origin[0] - origin[0],
+                y + st.origin[1] - origin[1],
+                -rotation,
+            );
+            st.pos[0] = x;
+            st.pos[1] = y;
+            for i in 2..6 {
+                st.pos[i] += st.origin[i] - origin[i];
+            }
             self.st.origin = origin;
             self.st.rotation = rotation;
-            self.st.pos = self.program_of_machine(&m);
             let o = self.pose_mm(&origin);
             self.emit(Op::SetG5xOffset {
                 index: n,

@@ -1,0 +1,322 @@
+//! Differential test against LinuxCNC's own stand-alone interpreter
+//! (`rs274` from Debian's `linuxcnc-uspace` 2.9, unpacked by
+//! `crates/gcode/ci-setup.sh` into `/opt/linuxcnc-uspace`, or wherever
+//! `GCODE_RS274_ROOT` points). Skipped with a notice when it is absent.
+//!
+//! For every corpus program and for generated programs, our transcript
+//! (`Compat::V2_9`) must equal `rs274 -g`'s call for call (numbers within
+//! 5e-5); where `rs274` fails we must fail on the same line. Programs we
+//! reject by design (`unsupported: …`) are counted, not compared; the few
+//! known disagreements are listed in `KNOWN` with their reason.
+//! Set `GCODE_ORACLE_GENERATED=N` for more generated programs (default 40).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use gcode::{Compat, Setup};
+
+/// Disagreements we keep on purpose, by corpus path.
+const KNOWN: &[(&str, &str)] = &[
+    (
+        "linuxcnc-tests/interp/g84/",
+        "rs274 G84 in G18/G19 feeds along permuted axes (LinuxCNC bug); we tap along the plane normal",
+    ),
+    (
+        "linuxcnc-tests/interp/magic_comments/",
+        "2.9 keeps the space after a `%f` format in DEBUG text; we follow 2.10 (its suite pins the trimmed text)",
+    ),
+];
+
+fn oracle_root() -> Option<PathBuf> {
+    let root = std::env::var_os("GCODE_RS274_ROOT")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| "/opt/linuxcnc-uspace".into());
+    if root.join("usr/bin/rs274").is_file() {
+        Some(root)
+    } else {
+        println!(
+            "notice: rs274 not found under {} (run crates/gcode/ci-setup.sh); differential test skipped",
+            root.display()
+        );
+        None
+    }
+}
+
+/// A tool table both sides read: tools 1–99, Z offset n/100 inch, no diameter.
+fn tool_table() -> String {
+    (1..100)
+        .map(|n| format!("T{n} P{n} Z{:.2} D0 ;tool {n}\n", f64::from(n) * 0.01))
+        .collect()
+}
+
+struct Oracle {
+    root: PathBuf,
+    tools: PathBuf,
+}
+
+/// What rs274 printed: stdout, and on failure the line text it names.
+struct RefRun {
+    stdout: String,
+    failed_line: Option<String>,
+    timed_out: bool,
+}
+
+impl Oracle {
+    fn run(&self, dir: &Path, file: &str) -> RefRun {
+        // rs274 keeps its tool table in $HOME/.tool.mmap: one HOME per run.
+        let home = tempdir();
+        let out = Command::new("timeout")
+            .arg("20")
+            .arg(self.root.join("usr/bin/rs274"))
+            .arg("-t")
+            .arg(&self.tools)
+            .arg("-g")
+            .arg(file)
+            .current_dir(dir)
+            .env("HOME", &home)
+            .env("LD_LIBRARY_PATH", self.root.join("usr/lib"))
+            .stdin(std::process::Stdio::null())
+            .output()
+            .expect("rs274 runs");
+        let _ = std::fs::remove_dir_all(&home);
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        let code = out.status.code();
+        let failed_line =
+            (code != Some(0)).then(|| stderr.lines().last().unwrap_or("").trim().to_owned());
+        RefRun {
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+            failed_line,
+            timed_out: code == Some(124),
+        }
+    }
+}
+
+fn tempdir() -> PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let p = std::env::temp_dir().join(format!(
+        "gcode-oracle-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    std::fs::create_dir_all(&p).expect("temp dir");
+    p
+}
+
+enum Verdict {
+    Same,
+    Unsupported(String),
+    Timeout,
+    Differ(String),
+}
+
+fn compare_one(oracle: &Oracle, dir: &Path, file: &str, src: &str, tools: &str) -> Verdict {
+    let reference = oracle.run(dir, file);
+    if reference.timed_out {
+        return Verdict::Timeout;
+    }
+    let mut setup = Setup {
+        compat: Compat::V2_9,
+        ..Setup::default()
+    };
+    setup.load_tool_table(tools).expect("tool table");
+    setup.subroutine_path.push(dir.to_path_buf());
+    let ours = gcode::transcript(file, src, &setup);
+    if let Some(e) = &ours.error
+        && let gcode::ErrorKind::Unsupported(what) = &e.kind
+    {
+        return Verdict::Unsupported(what.clone());
+    }
+    let our_line = ours.error.as_ref().map(|e| {
+        src.lines()
+            .nth(e.span.line as usize - 1)
+            .unwrap_or("")
+            .trim()
+            .to_owned()
+    });
+    match (&reference.failed_line, &our_line) {
+        (None, Some(_)) => {
+            let e = ours
+                .error
+                .as_ref()
+                .map(ToString::to_string)
+                .unwrap_or_default();
+            return Verdict::Differ(format!("rs274 accepts it, we fail: {e} at {our_line:?}"));
+        }
+        (Some(r), None) => {
+            return Verdict::Differ(format!("rs274 fails at {r:?}, we run to the end"));
+        }
+        (Some(r), Some(o)) if r != o => {
+            let e = ours
+                .error
+                .as_ref()
+                .map(ToString::to_string)
+                .unwrap_or_default();
+            return Verdict::Differ(format!("rs274 fails at {r:?}, we at {o:?} ({e})"));
+        }
+        _ => {}
+    }
+    match common::compare(&ours.text, &reference.stdout) {
+        Ok(()) => Verdict::Same,
+        Err(d) => Verdict::Differ(d),
+    }
+}
+
+/// A deterministic random program: moves, arcs in all planes, units,
+/// distance modes, offsets, rotation, tool lengths, expressions, subs, loops.
+fn generated(seed: u64) -> String {
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut next = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 33) as u32
+    };
+    let mut p = String::new();
+    let num = |next: &mut dyn FnMut() -> u32| f64::from(next() % 20000) / 100.0 - 100.0;
+    p.push_str("o100 sub\n  g1 x[#1+1] y[#2*2] z[#1/4]\n  o101 if [#1 gt 0]\n    g0 z#1\n  o101 else\n    g0 z[0-#1]\n  o101 endif\no100 endsub\n");
+    p.push_str(if next() % 2 == 0 { "g21\n" } else { "g20\n" });
+    p.push_str("f500\n");
+    for k in 0..(20 + next() % 40) {
+        let (x, y, z) = (num(&mut next), num(&mut next), num(&mut next) / 10.0);
+        let line = match next() % 16 {
+            0 => format!("g0 x{x:.3} y{y:.3} z{z:.3}\n"),
+            1 | 2 => format!("g1 x{x:.3} y{y:.3}\n"),
+            3 => format!(
+                "g1 z{z:.4} a{:.2} b{:.2} c{:.2}\n",
+                x / 10.0,
+                y / 10.0,
+                x / 7.0
+            ),
+            4 | 5 => {
+                // An arc with an exact centre: end = centre + rotated start.
+                let r = 1.0 + f64::from(next() % 500) / 100.0;
+                let g = if next() % 2 == 0 { 2 } else { 3 };
+                format!(
+                    "g17 g91 g1 x{r:.3}\ng90\ng{g} x#5420 y#5421 i[0-{r:.3}] j0 p{}\n",
+                    1 + next() % 2
+                )
+            }
+            6 => format!("g{} \n", [17, 18, 19][(next() % 3) as usize]),
+            7 => format!("g{}\n", [90, 91][(next() % 2) as usize]),
+            8 => format!(
+                "g10 l2 p{} x{:.2} y{:.2} z{:.2} r{}\n",
+                1 + next() % 3,
+                x / 10.0,
+                y / 10.0,
+                z,
+                next() % 90
+            ),
+            9 => format!("g{}\n", [54, 55, 56][(next() % 3) as usize]),
+            10 => format!("g92 x{x:.2} y{y:.2}\n"),
+            11 => "g92.1\n".to_owned(),
+            12 => format!("t{} m6\ng43\n", 1 + next() % 9),
+            13 => format!("o100 call [{:.2}] [{:.2}]\n", x / 10.0, y / 10.0),
+            14 => {
+                let l = 200 + k; // rs274 wants each O label once per file
+                format!(
+                    "#1 = {x:.3}\no{l} while [#1 lt {:.3}]\n  g1 x[#1*2]\n  #1 = [#1 + 25]\no{l} endwhile\n",
+                    x + 60.0
+                )
+            }
+            _ => format!(
+                "g17 g90 g0 x{x:.2}\ng81 x{:.2} y{:.2} z-1 r2 l2\ng80\n",
+                x / 2.0,
+                y / 2.0
+            ),
+        };
+        p.push_str(&line);
+    }
+    p.push_str("m2\n");
+    p
+}
+
+#[test]
+fn agrees_with_rs274() {
+    let Some(corpus) = common::corpus() else {
+        return;
+    };
+    let Some(root) = oracle_root() else { return };
+    let work = tempdir();
+    let tools_text = tool_table();
+    let tools = work.join("tools.tbl");
+    std::fs::write(&tools, &tools_text).expect("write tool table");
+    let oracle = Oracle { root, tools };
+
+    let manifest = std::fs::read_to_string(corpus.join("MANIFEST.tsv")).expect("MANIFEST.tsv");
+    let files: Vec<String> = manifest
+        .lines()
+        .skip(1)
+        .filter_map(|row| {
+            let c: Vec<&str> = row.split('\t').collect();
+            matches!(c.get(7), Some(&"program") | Some(&"test_input")).then(|| c[0].to_owned())
+        })
+        .collect();
+    let (mut same, mut unsupported, mut timeouts, mut known) = (0, 0, 0, 0);
+    let mut differ = Vec::new();
+    // Debug builds interpret slowly: by default only programs up to 256 KB
+    // (most of the corpus); GCODE_ORACLE_FULL=1 compares every file.
+    let full = std::env::var_os("GCODE_ORACLE_FULL").is_some();
+    let mut large = 0;
+    for rel in &files {
+        let path = corpus.join(rel);
+        let Ok(bytes) = std::fs::read(&path) else {
+            continue;
+        };
+        if !full && bytes.len() > 256 * 1024 {
+            large += 1;
+            continue;
+        }
+        let src = String::from_utf8_lossy(&bytes).into_owned();
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        match compare_one(&oracle, dir, name, &src, &tools_text) {
+            Verdict::Same => same += 1,
+            Verdict::Unsupported(_) => unsupported += 1,
+            Verdict::Timeout => timeouts += 1,
+            Verdict::Differ(d) => {
+                if let Some((_, why)) = KNOWN.iter().find(|(k, _)| rel.starts_with(k)) {
+                    known += 1;
+                    println!("known   {rel}: {why}");
+                } else {
+                    differ.push(format!("{rel}: {d}"));
+                }
+            }
+        }
+    }
+    let n_gen: u64 = std::env::var("GCODE_ORACLE_GENERATED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40);
+    let mut gen_same = 0;
+    for seed in 0..n_gen {
+        let src = generated(seed);
+        let name = format!("gen{seed}.ngc");
+        std::fs::write(work.join(&name), &src).expect("write program");
+        match compare_one(&oracle, &work, &name, &src, &tools_text) {
+            Verdict::Same => gen_same += 1,
+            Verdict::Unsupported(w) => differ.push(format!("generated {seed}: unsupported {w}")),
+            Verdict::Timeout => differ.push(format!("generated {seed}: rs274 timed out")),
+            Verdict::Differ(d) => differ.push(format!("generated {seed}:\n{src}\n{d}")),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    println!(
+        "corpus vs rs274 2.9: {same} identical, {unsupported} rejected by design (unsupported), {known} known disagreements, \
+         {timeouts} rs274 timeouts, {} unexplained, {large} large files not compared (GCODE_ORACLE_FULL=1); \
+         generated: {gen_same}/{n_gen} identical",
+        differ.len()
+    );
+    assert!(
+        differ.is_empty(),
+        "disagreements with rs274:\n{}",
+        differ.join("\n\n")
+    );
+}
