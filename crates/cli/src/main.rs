@@ -30,8 +30,14 @@ enum Command {
     Fk(cmd::fk::Args),
     /// Validate a machine file and print home joints, conditioning and frame conventions.
     Machine(cmd::machine_info::Args),
+    /// Preflight a G-code program: every error and every limit violated, with its line.
+    Check(cmd::check::Args),
     /// Interpret a G-code program and print its canonical calls as LinuxCNC's `rs274 -g` does.
     Canon(cmd::canon::Args),
+    /// Serve a simulated MCU on a pseudo-terminal (prints its path).
+    McuSim(cmd::mcu_sim::Args),
+    /// Kinematic calibration: plan measurement poses, fit the geometry, simulate measurements.
+    Calibrate(cmd::calibrate::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,7 +46,10 @@ fn main() -> ExitCode {
         Command::Ik(args) => cmd::ik::run(args),
         Command::Fk(args) => cmd::fk::run(args),
         Command::Machine(args) => cmd::machine_info::run(args),
+        Command::Check(args) => cmd::check::run(args),
         Command::Canon(args) => cmd::canon::run(args),
+        Command::McuSim(args) => cmd::mcu_sim::run(args),
+        Command::Calibrate(args) => cmd::calibrate::run(args),
     };
     match result {
         Ok(code) => code,

@@ -7,3 +7,5 @@
 //! [`link::Link`] trait.
 
 pub mod link;
+pub mod preflight;
+pub mod program;

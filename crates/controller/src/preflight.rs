@@ -69,7 +69,11 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { step_mm: 2.0, step_deg: 0.5, max_problems: 100 }
+        Options {
+            step_mm: 2.0,
+            step_deg: 0.5,
+            max_problems: 100,
+        }
     }
 }
 
@@ -101,7 +105,14 @@ impl Report {
 
 /// Runs the preflight of `text` (named `name`) on `kin`, starting at the TCP pose `start`
 /// (mm, degrees).
-pub fn check(kin: &dyn Kinematics, name: &str, text: &str, setup: Setup, start: [f64; 6], opt: Options) -> Report {
+pub fn check(
+    kin: &dyn Kinematics,
+    name: &str,
+    text: &str,
+    setup: Setup,
+    start: [f64; 6],
+    opt: Options,
+) -> Report {
     let mut it = Interpreter::new(name, text, setup);
     let mut rep = Report::default();
     let mut at = gcode::Pose(start);
@@ -109,12 +120,13 @@ pub fn check(kin: &dyn Kinematics, name: &str, text: &str, setup: Setup, start: 
     // (span start, discriminant of the violation, arm) already reported.
     let mut seen: Vec<(usize, u16, std::mem::Discriminant<Violation>, Option<u8>)> = Vec::new();
     let mut last_block = usize::MAX;
-    for item in it.by_ref() {
+    let mut pending: Vec<(Violation, [f64; 6])> = Vec::new();
+    while let Some(item) = it.next() {
         let canon: Canon = match item {
             Ok(c) => c,
             Err(e) => {
                 let span = e.span;
-                rep.push(problem_at(span, ProblemKind::Interpreter(e), name, text), opt);
+                rep.push(problem_at(&it, span, ProblemKind::Interpreter(e)), opt);
                 break;
             }
         };
@@ -122,7 +134,9 @@ pub fn check(kin: &dyn Kinematics, name: &str, text: &str, setup: Setup, start: 
         match &canon.op {
             Op::UseToolLengthOffset(off) => tool = Tool::new(off.0[2]),
             op => {
-                let Some(motion) = Motion::of(op, at) else { continue };
+                let Some(motion) = Motion::of(op, at) else {
+                    continue;
+                };
                 rep.motions += 1;
                 rep.path_mm += motion.length();
                 if canon.span.start != last_block {
@@ -140,15 +154,20 @@ pub fn check(kin: &dyn Kinematics, name: &str, text: &str, setup: Setup, start: 
                     rep.poses_checked += 1;
                     let platform = Pose::from_mm_deg(tcp).tcp_to_platform(tool);
                     kin.check(&platform, &mut |v| {
-                        let key = (canon.span.start, canon.span.file, std::mem::discriminant(&v), arm_of(&v));
+                        let key = (
+                            canon.span.start,
+                            canon.span.file,
+                            std::mem::discriminant(&v),
+                            arm_of(&v),
+                        );
                         if !seen.contains(&key) {
                             seen.push(key);
-                            rep.pending.push((v, tcp));
+                            pending.push((v, tcp));
                         }
                     });
-                    for (violation, tcp) in std::mem::take(&mut rep.pending) {
+                    for (violation, tcp) in pending.drain(..) {
                         let kind = ProblemKind::Pose { violation, tcp };
-                        rep.push(problem_at(canon.span, kind, name, text), opt);
+                        rep.push(problem_at(&it, canon.span, kind), opt);
                     }
                 }
                 at = motion.to();
@@ -187,13 +206,17 @@ fn arm_of(v: &Violation) -> Option<u8> {
     }
 }
 
-fn problem_at(span: Span, kind: ProblemKind, name: &str, text: &str) -> Problem {
-    // Spans in external subroutine files point into those files; their text is not at hand
-    // here, so the line is shown only for the main program.
-    let line_text = if span.file == 0 {
-        text.lines().nth(span.line.saturating_sub(1) as usize).unwrap_or("").to_string()
-    } else {
-        String::new()
-    };
-    Problem { span, file: name.to_string(), line_text, kind }
+fn problem_at(it: &Interpreter<'_>, span: Span, kind: ProblemKind) -> Problem {
+    let file = it.file_name(span.file as usize).unwrap_or("?").to_string();
+    let line_text = it
+        .file_text(span.file as usize)
+        .and_then(|t| t.lines().nth(span.line.saturating_sub(1) as usize))
+        .unwrap_or("")
+        .to_string();
+    Problem {
+        span,
+        file,
+        line_text,
+        kind,
+    }
 }
