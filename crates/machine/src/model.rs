@@ -71,10 +71,11 @@ pub struct Pid {
     pub kp: f64,
     /// (mm/s) per mm·s.
     pub ki: f64,
-    /// (mm/s) per mm/s.
-    pub kd: f64,
     /// Velocity feed-forward gain (1 = commanded velocity passed through).
-    pub kff: f64,
+    pub kvff: f64,
+    /// Acceleration feed-forward (s): commanded acceleration × kaff is added to the velocity
+    /// command, cancelling a first-order drive lag of the same time constant.
+    pub kaff: f64,
 }
 
 /// The microcontroller and its analog chain.
@@ -90,12 +91,18 @@ pub struct Mcu {
     pub opamp_offset: f64,
     /// Op-amp gain.
     pub opamp_gain: f64,
-    /// Following-error trip (mm).
-    pub following_error_limit: f64,
+    /// Following-error trip at rest (mm).
+    pub following_error_at_rest: f64,
+    /// Following-error trip at the joint velocity limit (mm); linear in between.
+    pub following_error_at_speed: f64,
     /// Link silence before the MCU stops (s).
     pub link_watchdog: f64,
+    /// Duration of a path-preserving stop from full speed (s).
+    pub stop_time: f64,
     /// Motion kept queued on the MCU (s).
     pub buffer_ahead: f64,
+    /// Telemetry frames per second.
+    pub telemetry_rate: f64,
     /// Gains.
     pub pid: Pid,
 }
@@ -416,15 +423,24 @@ impl Machine {
                 dac_reference: v.positive(&m.dac_reference, "dac_reference")?,
                 opamp_offset: v.finite(&m.opamp_offset, "opamp_offset")?,
                 opamp_gain: v.positive(&m.opamp_gain, "opamp_gain")?,
-                following_error_limit: v
-                    .positive(&m.following_error_limit, "following_error_limit")?,
-                link_watchdog: v.positive(&m.link_watchdog, "link_watchdog")?,
+                following_error_at_rest: v
+                    .positive(&m.following_error_at_rest, "following_error_at_rest")?,
+                following_error_at_speed: v
+                    .positive(&m.following_error_at_speed, "following_error_at_speed")?,
+                link_watchdog: v.in_range(&m.link_watchdog, "link_watchdog", 0.0, 65.0)?,
+                stop_time: v.in_range(&m.stop_time, "stop_time", 0.0, 65.0)?,
                 buffer_ahead: v.positive(&m.buffer_ahead, "buffer_ahead")?,
+                telemetry_rate: v.in_range(
+                    &m.telemetry_rate,
+                    "telemetry_rate",
+                    0.0,
+                    servo_rate as f64,
+                )?,
                 pid: Pid {
                     kp: v.non_negative(&m.pid.kp, "kp")?,
                     ki: v.non_negative(&m.pid.ki, "ki")?,
-                    kd: v.non_negative(&m.pid.kd, "kd")?,
-                    kff: v.non_negative(&m.pid.kff, "kff")?,
+                    kvff: v.non_negative(&m.pid.kvff, "kvff")?,
+                    kaff: v.non_negative(&m.pid.kaff, "kaff")?,
                 },
             },
             text: text.to_string(),

@@ -128,9 +128,12 @@ pub(crate) struct RawMcu {
     pub dac_reference: Sp<f64>,
     pub opamp_offset: Sp<f64>,
     pub opamp_gain: Sp<f64>,
-    pub following_error_limit: Sp<f64>,
+    pub following_error_at_rest: Sp<f64>,
+    pub following_error_at_speed: Sp<f64>,
     pub link_watchdog: Sp<f64>,
+    pub stop_time: Sp<f64>,
     pub buffer_ahead: Sp<f64>,
+    pub telemetry_rate: Sp<f64>,
     pub pid: RawPid,
 }
 
@@ -139,6 +142,6 @@ pub(crate) struct RawMcu {
 pub(crate) struct RawPid {
     pub kp: Sp<f64>,
     pub ki: Sp<f64>,
-    pub kd: Sp<f64>,
-    pub kff: Sp<f64>,
+    pub kvff: Sp<f64>,
+    pub kaff: Sp<f64>,
 }
