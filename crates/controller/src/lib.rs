@@ -6,6 +6,8 @@
 //! ports and real hardware through a serial port, both behind one
 //! [`link::Link`] trait.
 
+pub mod evaluate;
+pub mod hardware;
 pub mod link;
 pub mod preflight;
 pub mod program;
