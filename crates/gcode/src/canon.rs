@@ -166,6 +166,16 @@ pub enum Op {
     Print(String),
 }
 
+/// A motion in the program's own frame and units, as LinuxCNC's canon
+/// interface receives it: the work coordinate system, offsets not applied.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProgramCoords {
+    /// End point X Y Z A B C.
+    pub end: [f64; 6],
+    /// Arc centre in the plane's (first, second) axes; zero for straight moves.
+    pub centre: [f64; 2],
+}
+
 /// An operation and where it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Canon {
@@ -176,4 +186,7 @@ pub struct Canon {
     pub n: Option<i64>,
     /// Digits the N word was written with (`N0080` → 4), for transcripts.
     pub n_digits: u8,
+    /// For motions, the same move in program coordinates and units, exactly
+    /// as computed (transcripts print it, avoiding a mm round trip).
+    pub program: Option<ProgramCoords>,
 }

@@ -8,7 +8,7 @@
 
 use std::fmt::Write;
 
-use crate::canon::{Canon, Direction, FeedMode, MotionMode, Op, Plane, Pose, Units};
+use crate::canon::{Canon, Direction, FeedMode, MotionMode, Op, Plane, Pose, ProgramCoords, Units};
 use crate::error::GcodeError;
 use crate::setup::{Compat, Setup};
 
@@ -29,6 +29,8 @@ pub struct Printer {
 pub struct Transcript {
     pub text: String,
     pub error: Option<GcodeError>,
+    /// Name and text of the line the error is on (it may be in a subroutine file).
+    pub error_line: Option<(String, String)>,
 }
 
 impl Printer {
@@ -52,7 +54,7 @@ impl Printer {
     /// position: the last motion end in program coordinates, shifted (not
     /// rotated) when offsets change and rescaled when units change — what
     /// LinuxCNC re-reads after a tool change.
-    pub(crate) fn observe(&mut self, op: &Op, pos: &mut [f64; 6]) {
+    pub(crate) fn observe(&mut self, op: &Op, program: Option<&ProgramCoords>, pos: &mut [f64; 6]) {
         match op {
             Op::UseLengthUnits(u) => {
                 let k = self.units.mm() / u.mm();
@@ -71,7 +73,7 @@ impl Printer {
             }
             Op::SetXyRotation(r) => self.rotation = *r,
             Op::StraightTraverse(p) | Op::StraightFeed(p) | Op::ArcFeed { end: p, .. } => {
-                *pos = self.program(p)
+                *pos = program.map_or_else(|| self.program(p), |q| q.end)
             }
             _ => {}
         }
@@ -123,6 +125,33 @@ impl Printer {
             p.0[4],
             p.0[5]
         )
+    }
+
+    /// A motion's call text from its exact program coordinates.
+    fn motion_call(&mut self, op: &Op, p: &ProgramCoords) -> String {
+        let e = &p.end;
+        match op {
+            Op::ArcFeed {
+                plane, rotation, ..
+            } => {
+                let (a1, a2, a3) = crate::interp::plane_axes(*plane);
+                format!(
+                    "ARC_FEED({:.4}, {:.4}, {:.4}, {:.4}, {rotation}, {:.4}, {:.4}, {:.4}, {:.4})",
+                    e[a1], e[a2], p.centre[0], p.centre[1], e[a3], e[3], e[4], e[5]
+                )
+            }
+            _ => {
+                let name = if matches!(op, Op::StraightTraverse(_)) {
+                    "STRAIGHT_TRAVERSE"
+                } else {
+                    "STRAIGHT_FEED"
+                };
+                format!(
+                    "{name}({:.4}, {:.4}, {:.4}, {:.4}, {:.4}, {:.4})",
+                    e[0], e[1], e[2], e[3], e[4], e[5]
+                )
+            }
+        }
     }
 
     /// The call text of one operation (without counter and N field).
@@ -250,6 +279,11 @@ impl Printer {
 
     /// One full line: counter, N field and call.
     pub fn line(&mut self, out: &mut String, c: &Canon) {
+        if let Some(p) = &c.program {
+            let call = self.motion_call(&c.op, p);
+            self.raw(out, c.n.map(|n| (n, c.n_digits)), &call);
+            return;
+        }
         if let Op::Print(text) = &c.op {
             // rs274 writes PRINT text straight to stdout, without counter.
             out.push_str(text);
@@ -289,7 +323,8 @@ pub fn transcript(name: &str, src: &str, setup: &Setup) -> Transcript {
     let mut printer = Printer::new(setup.compat);
     let mut text = String::new();
     let mut error = None;
-    for item in crate::Interpreter::new(name, src, setup.clone()) {
+    let mut it = crate::Interpreter::new(name, src, setup.clone());
+    for item in it.by_ref() {
         match item {
             Ok(c) => printer.line(&mut text, &c),
             Err(e) => {
@@ -299,5 +334,32 @@ pub fn transcript(name: &str, src: &str, setup: &Setup) -> Transcript {
         }
     }
     printer.exit(&mut text, error.is_some(), setup.ini_loaded);
-    Transcript { text, error }
+    let error_line = error.as_ref().map(|e| {
+        let file = usize::from(e.span.file);
+        let body = it.file_text(file).unwrap_or("");
+        let line = body
+            .get(e.span.start..)
+            .unwrap_or("")
+            .lines()
+            .next()
+            .unwrap_or("");
+        let line = if e.span.col > 1 {
+            // The span starts mid-line: take the whole line it is on.
+            let start = body[..e.span.start.min(body.len())]
+                .rfind(['\n', '\r'])
+                .map_or(0, |i| i + 1);
+            body[start..].lines().next().unwrap_or(line)
+        } else {
+            line
+        };
+        (
+            it.file_name(file).unwrap_or(name).to_owned(),
+            line.to_owned(),
+        )
+    });
+    Transcript {
+        text,
+        error,
+        error_line,
+    }
 }

@@ -25,7 +25,24 @@ const KNOWN: &[(&str, &str)] = &[
     ),
     (
         "linuxcnc-tests/interp/magic_comments/",
-        "2.9 keeps the space after a `%f` format in DEBUG text; we follow 2.10 (its suite pins the trimmed text)",
+        "2.9 keeps the space after a `%f` format in DEBUG text; we follow 2.10, whose suite pins the trimmed text",
+    ),
+    (
+        "camotics/examples/genes-encoder/",
+        "SIN/COS in long double (x87) round one value to the other side of a %.4f digit; we compute in f64 \
+         with a correctly rounded degree conversion (difference 1e-16)",
+    ),
+    (
+        "linuxcnc-tests/interp/m98m99/",
+        "Fanuc-style O-number programs and M98/M99: unsupported; both fail, rs274 on another line",
+    ),
+    (
+        "linuxcnc-tests/interp/nested-sub-in-file-error/",
+        "run without its INI (subroutine path): both fail to find the sub; rs274 names the line after the call",
+    ),
+    (
+        "linuxcnc-tests/interp/sub-call-from-sub/",
+        "run without its INI (subroutine path): both fail to find the sub; rs274 names the line after the call",
     ),
 ];
 
@@ -129,13 +146,7 @@ fn compare_one(oracle: &Oracle, dir: &Path, file: &str, src: &str, tools: &str) 
     {
         return Verdict::Unsupported(what.clone());
     }
-    let our_line = ours.error.as_ref().map(|e| {
-        src.lines()
-            .nth(e.span.line as usize - 1)
-            .unwrap_or("")
-            .trim()
-            .to_owned()
-    });
+    let our_line = ours.error_line.as_ref().map(|(_, l)| l.trim().to_owned());
     match (&reference.failed_line, &our_line) {
         (None, Some(_)) => {
             let e = ours

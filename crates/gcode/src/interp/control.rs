@@ -357,11 +357,11 @@ impl Interpreter<'_> {
                 line: line.number,
                 col: 1,
             };
-            if reader
-                .read(line.text, span, &self.core.params, &mut block, true)
-                .is_err()
-            {
-                continue;
+            match reader.read(line.text, span, &self.core.params, &mut block, true) {
+                Err(_) => continue,
+                // Nothing after the closing `%` belongs to the program.
+                Ok(crate::parse::LineKind::Percent) if self.ctl.percent_open => break,
+                Ok(_) => {}
             }
             if let Some(o) = &block.o
                 && o.kind == OKind::Sub

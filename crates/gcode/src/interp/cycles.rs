@@ -36,11 +36,12 @@ impl Core {
         p[ax.1] = b;
         p[ax.2] = c;
         let pose = self.machine(&p);
-        self.emit(if feed {
+        let op = if feed {
             Op::StraightFeed(pose)
         } else {
             Op::StraightTraverse(pose)
-        });
+        };
+        self.emit_move(op, &p, [0.0; 2]);
         self.st.pos = p;
     }
 

@@ -65,6 +65,8 @@ pub(crate) struct State {
     pub feed_rate: f64,
     pub speed: f64,
     pub spindle_on: bool,
+    /// Direction of the last M3/M4 (true = M3).
+    pub spindle_cw: bool,
     /// Modal motion code ×10 (G0 = 0, G1 = 10, …, G80 = 800); `None` before any.
     pub motion: Option<u16>,
     /// G98 (true) or G99.
@@ -99,7 +101,8 @@ impl State {
             feed_rate: 0.0,
             speed: 0.0,
             spindle_on: false,
-            motion: None,
+            spindle_cw: true,
+            motion: Some(800),
             retract_old_z: false,
             cycle: cycles::CycleState::default(),
             control: MotionMode::Continuous,
@@ -137,12 +140,28 @@ impl Core {
     /// Queues an operation for the current block.
     #[inline]
     pub fn emit(&mut self, op: Op) {
-        self.canon.observe(&op, &mut self.canon_pos);
+        self.canon.observe(&op, None, &mut self.canon_pos);
         self.out.push_back(Canon {
             op,
             span: self.span,
             n: self.n,
             n_digits: self.n_digits,
+            program: None,
+        });
+    }
+
+    /// Queues a motion ending at `end` (program coordinates).
+    #[inline]
+    pub fn emit_move(&mut self, op: Op, end: &[f64; 6], centre: [f64; 2]) {
+        let program = Some(crate::canon::ProgramCoords { end: *end, centre });
+        self.canon
+            .observe(&op, program.as_ref(), &mut self.canon_pos);
+        self.out.push_back(Canon {
+            op,
+            span: self.span,
+            n: self.n,
+            n_digits: self.n_digits,
+            program,
         });
     }
 
@@ -231,7 +250,31 @@ impl Core {
             } else {
                 0.0
             };
-        p[16] = st.motion.map_or(0.0, |m| f64::from(m) / 10.0);
+        p[16] = st.motion.map_or(0.0, f64::from); // LinuxCNC reports G codes ×10
+        p[22] = match st.comp {
+            None => 400.0,
+            Some((Side::Left, _)) => 410.0,
+            Some((Side::Right, _)) => 420.0,
+        };
+        p[23] = b(st.feed_mode == FeedMode::InverseTime);
+        p[24] = b(st.feed_mode == FeedMode::UnitsPerMinute);
+        p[25] = b(st.feed_mode == FeedMode::UnitsPerRev);
+        p[26] = b(st.tool_offset.iter().any(|v| *v != 0.0));
+        p[27] = b(!st.retract_old_z);
+        p[28] = b(st.retract_old_z);
+        p[29] = 1.0; // constant RPM (G97): G96 is not offered
+        p[30] = 0.0;
+        p[31] = b(st.ijk_absolute);
+        p[32] = 0.0; // lathe diameter mode (G7) is not offered
+        p[33] = 1.0;
+        p[34] = b(st.spindle_on);
+        p[35] = b(st.spindle_on && st.spindle_cw);
+        p[36] = b(st.mist);
+        p[37] = b(st.flood);
+        p[38] = b(st.speed_override);
+        p[39] = b(st.feed_override);
+        p[40] = 0.0;
+        p[41] = 1.0;
         (p[18], p[19]) = match self.setup.compat {
             Compat::V2_9 => (2.9, 0.0),
             Compat::V2_10 => (2.10, 0.0),

@@ -91,6 +91,17 @@ fn push_value(out: &mut String, v: f64, fmt: Option<usize>) {
 /// `check_other_codes`): words that no code in the block uses.
 pub(crate) fn check_block(core: &Core, block: &Block) -> Result<()> {
     check_supported(core, block)?;
+    if block.g(0) == Some(530) {
+        let m = block.g(1).or(if block.has_axis() {
+            core.st.motion
+        } else {
+            None
+        });
+        if !matches!(m, Some(0) | Some(10)) {
+            return Err(core.err(ErrorKind::Semantic("Must use g0 or g1 with g53")));
+        }
+    }
+
     let motion = block.g(1).or(if block.has_axis() {
         core.st.motion
     } else {
@@ -229,12 +240,6 @@ pub(crate) fn motion_to_be(core: &Core, block: &Block) -> Result<Option<u16>> {
         block.g(0),
         Some(100) | Some(280) | Some(300) | Some(520) | Some(920)
     );
-    if block.g(0) == Some(530) {
-        let m = block.g(1).or(if axis { core.st.motion } else { None });
-        if !matches!(m, Some(0) | Some(10)) {
-            return Err(core.err(ErrorKind::Semantic("Must use g0 or g1 with g53")));
-        }
-    }
     if let Some(m) = block.g(1) {
         if m == 800 {
             if axis && !covets {
@@ -379,6 +384,7 @@ impl Core {
                         Direction::CounterClockwise
                     };
                     self.st.spindle_on = true;
+                    self.st.spindle_cw = m == 3;
                     self.emit(Op::StartSpindle {
                         spindle: 0,
                         direction,
@@ -489,7 +495,15 @@ impl Core {
         let radius = if g == 411 || g == 421 {
             block.word(b'd').unwrap_or(0.0) / 2.0
         } else {
-            let d = block.word(b'd').map_or(self.st.tool, |d| d.round() as i32);
+            let d = match block.word(b'd') {
+                Some(d) if d.fract() != 0.0 => {
+                    let g = if side == Side::Left { "G41" } else { "G42" };
+                    let msg = format!("{g} requires D word to be a whole number");
+                    return Err(self.err(ErrorKind::Detailed(msg)));
+                }
+                Some(d) => d as i32,
+                None => self.st.tool,
+            };
             let dia = if d == 0 {
                 0.0
             } else {

@@ -125,11 +125,12 @@ impl Core {
             self.emit(Op::SetFeedRate(f));
         }
         let pose = self.machine(&end);
-        self.emit(if m == 0 {
+        let op = if m == 0 {
             Op::StraightTraverse(pose)
         } else {
             Op::StraightFeed(pose)
-        });
+        };
+        self.emit_move(op, &end, [0.0; 2]);
         self.st.pos = end;
         Ok(())
     }
@@ -265,15 +266,15 @@ impl Core {
                 normal[2],
             ];
         }
-        let _ = a3;
         let pose = self.machine(end);
-        self.emit(Op::ArcFeed {
+        let op = Op::ArcFeed {
             end: pose,
             centre: [centre.0[0], centre.0[1], centre.0[2]],
             normal,
             plane,
             rotation,
-        });
+        };
+        self.emit_move(op, end, [c1, c2]);
     }
 
     /// Centre of an R-format arc (LinuxCNC `arc_data_r`): negative R takes the long way.

@@ -305,7 +305,7 @@ impl Core {
         }
         let way = self.find_ends(block);
         let pose = self.machine(&way);
-        self.emit(Op::StraightTraverse(pose));
+        self.emit_move(Op::StraightTraverse(pose), &way, [0.0; 2]);
         self.st.pos = way;
         let base = if g == 280 { G28_HOME } else { G30_HOME };
         let scale = self.user_to_program();
@@ -322,7 +322,7 @@ impl Core {
             }
         }
         let pose = self.machine(&end);
-        self.emit(Op::StraightTraverse(pose));
+        self.emit_move(Op::StraightTraverse(pose), &end, [0.0; 2]);
         self.st.pos = end;
         Ok(())
     }

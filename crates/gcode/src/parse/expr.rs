@@ -205,13 +205,13 @@ fn read_unary(cur: &mut Cur) -> Result<f64> {
             if !(-1.0..=1.0).contains(&a) {
                 return Err(cur.err(ErrorKind::AcosRange));
             }
-            a.acos().to_degrees()
+            to_degrees(a.acos())
         }
         b"asin" => {
             if !(-1.0..=1.0).contains(&a) {
                 return Err(cur.err(ErrorKind::AsinRange));
             }
-            a.asin().to_degrees()
+            to_degrees(a.asin())
         }
         b"atan" => {
             if cur.peek() != Some(b'/') {
@@ -222,9 +222,9 @@ fn read_unary(cur: &mut Cur) -> Result<f64> {
                 return Err(cur.err(ErrorKind::AtanSlashMissingBracket));
             }
             let x = read_expression(cur)?;
-            a.atan2(x).to_degrees()
+            to_degrees(a.atan2(x))
         }
-        b"cos" => a.to_radians().cos(),
+        b"cos" => to_radians(a).cos(),
         b"exp" => a.exp(),
         b"fix" => a.floor(),
         b"fup" => a.ceil(),
@@ -235,15 +235,41 @@ fn read_unary(cur: &mut Cur) -> Result<f64> {
             a.ln()
         }
         b"round" => a.round(),
-        b"sin" => a.to_radians().sin(),
+        b"sin" => to_radians(a).sin(),
         b"sqrt" => {
             if a < 0.0 {
                 return Err(cur.err(ErrorKind::NegativeSqrt));
             }
             a.sqrt()
         }
-        _ => a.to_radians().tan(),
+        _ => to_radians(a).tan(),
     })
+}
+
+/// The low part of π (π − `PI` as f64), for products accurate beyond f64.
+const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
+
+/// Degrees to radians as LinuxCNC computes it, `(x · π) / 180` in long
+/// double: emulated with an error-free product so the result is the
+/// correctly rounded one, not `x · (π/180)` (which can differ in the last
+/// bit and flip a printed `%.4f` digit).
+fn to_radians(x: f64) -> f64 {
+    use std::f64::consts::PI;
+    let hi = x * PI;
+    let lo = x.mul_add(PI, -hi) + x * PI_LO;
+    let q = hi / 180.0;
+    let r = (-q).mul_add(180.0, hi) + lo;
+    q + r / 180.0
+}
+
+/// Radians to degrees, `(x · 180) / π` in long double, emulated likewise.
+fn to_degrees(x: f64) -> f64 {
+    use std::f64::consts::PI;
+    let hi = x * 180.0;
+    let lo = x.mul_add(180.0, -hi);
+    let q = hi / PI;
+    let r = (-q).mul_add(PI, hi) + lo - q * PI_LO;
+    q + r / PI
 }
 
 /// `EXISTS[#<name>]` / `EXISTS[#n]`: 1 when the parameter is defined.

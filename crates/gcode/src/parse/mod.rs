@@ -176,14 +176,8 @@ impl Reader {
         }
         if cur.peek() == Some(b'o') {
             block.empty = false;
+            // A program-name line (`O1234 (PART)`) yields nothing, comment included.
             read_oword(&mut cur, block, skipping)?;
-            if block.o.is_none()
-                && !skipping
-                && let Some((text, semi)) = self.comments.pop()
-            {
-                // A program-name line (`O1234 (PART)`) keeps its comment.
-                take_comment(block, text, semi);
-            }
             return Ok(LineKind::Block);
         }
         if skipping {

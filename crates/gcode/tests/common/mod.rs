@@ -117,14 +117,10 @@ pub fn run(
         setup.var_file = std::fs::read_to_string(dir.join(v)).ok();
     }
     let t = gcode::transcript(file, &src, &setup);
-    let error = t.error.map(|e| {
-        let line_text = src
-            .lines()
-            .nth(e.span.line.saturating_sub(1) as usize)
-            .unwrap_or("")
-            .to_owned();
-        (e.kind.to_string(), line_text, e.span.line)
-    });
+    let line_text = t.error_line.map(|(_, l)| l).unwrap_or_default();
+    let error = t
+        .error
+        .map(|e| (e.kind.to_string(), line_text, e.span.line));
     Run {
         stdout: t.text,
         error,
