@@ -17,29 +17,52 @@ use sim::Rig;
 
 use super::LinkError;
 
-/// Creates a pty pair: (master end to serve on, path of the slave end for the host).
-pub fn open_pair() -> Result<(serialport::TTYPort, String), LinkError> {
-    let (master, slave) = serialport::TTYPort::pair()?;
-    let path = slave
-        .name()
-        .ok_or_else(|| std::io::Error::other("pty has no name"))?;
-    // The slave handle must stay open until the host opens the path, or
-    // the master sees a hangup; leaking it keeps the pty alive for the
-    // process lifetime (one per server).
-    std::mem::forget(slave);
-    Ok((master, path))
+/// Longest stretch of simulated time run between two reads of the pty.
+const MAX_CATCH_UP: Duration = Duration::from_millis(5);
+
+/// A pseudo-terminal for a simulated MCU: serve on `master`; hosts open `path`.
+pub struct Pty {
+    /// The end the simulator serves.
+    pub master: serialport::TTYPort,
+    /// Path of the other end, for the host (`SerialLink::open`).
+    pub path: String,
+    /// The other end held open (without a lock) so the master sees no
+    /// hangup before a host opens `path`.
+    _slave: std::fs::File,
 }
 
-/// Runs `rig` against `port` until `stop` is set or the port fails.
+impl Pty {
+    /// Opens a new pty pair.
+    pub fn open() -> Result<Self, LinkError> {
+        let (master, slave) = serialport::TTYPort::pair()?;
+        let path = slave
+            .name()
+            .ok_or_else(|| std::io::Error::other("pty has no name"))?;
+        // `pair` leaves the slave with an exclusive flock, which would stop
+        // the host from opening it; hold it by a plain file instead.
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&path)?;
+        drop(slave);
+        Ok(Pty {
+            master,
+            path,
+            _slave: file,
+        })
+    }
+}
+
+/// Runs `rig` against the pty's master end until `stop` is set or the port fails.
 /// Returns the rig for inspection.
-pub fn serve(
-    mut rig: Rig,
-    mut port: serialport::TTYPort,
-    stop: Arc<AtomicBool>,
-) -> Result<Rig, LinkError> {
+pub fn serve(mut rig: Rig, pty: Pty, stop: Arc<AtomicBool>) -> Result<Rig, LinkError> {
+    let Pty {
+        master: mut port,
+        _slave: slave,
+        ..
+    } = pty;
     port.set_timeout(Duration::from_micros(500))?;
-    let epoch = Instant::now();
-    let start_us = rig.now_us();
+    let mut accounted = Instant::now();
     let mut buf = [0u8; 1024];
     while !stop.load(Ordering::Relaxed) {
         match port.read(&mut buf) {
@@ -51,9 +74,14 @@ pub fn serve(
                 ) => {}
             Err(e) => return Err(e.into()),
         }
-        let target = start_us + epoch.elapsed().as_micros() as u64;
-        let behind = target.saturating_sub(rig.now_us());
-        rig.advance_us(behind);
+        // Advance by the wall time since the last round, at most MAX_CATCH_UP:
+        // after a scheduling stall the simulation slips rather than running a
+        // long stretch with none of the bytes that arrived meanwhile (which
+        // would look like a dead link to the MCU's watchdog).
+        let now = Instant::now();
+        let dt = now.duration_since(accounted).min(MAX_CATCH_UP);
+        accounted = now;
+        rig.advance_us(dt.as_micros() as u64);
         loop {
             let n = rig.host_read(&mut buf);
             if n == 0 {
@@ -62,5 +90,6 @@ pub fn serve(
             port.write_all(&buf[..n])?;
         }
     }
+    drop(slave);
     Ok(rig)
 }

@@ -330,7 +330,19 @@ impl<L: Link> Session<L> {
         timeout_us: u64,
         observe: impl FnMut(&mut Self),
     ) -> Result<JobReport, SessionError> {
-        let result = self.stream(segments, timeout_us, observe);
+        self.run_stream(segments.iter().copied(), timeout_us, observe)
+    }
+
+    /// As [`Session::run_job`], but pulls segments from `source` only as the MCU queue has
+    /// room for them, so a program streams while it is still being planned: memory stays
+    /// bounded and motion starts after the prefill, not after the whole program.
+    pub fn run_stream(
+        &mut self,
+        source: impl Iterator<Item = Segment>,
+        timeout_us: u64,
+        observe: impl FnMut(&mut Self),
+    ) -> Result<JobReport, SessionError> {
+        let result = self.stream(source, timeout_us, observe);
         if result.is_err() {
             self.outbox.clear();
         }
@@ -339,10 +351,11 @@ impl<L: Link> Session<L> {
 
     fn stream(
         &mut self,
-        segments: &[Segment],
+        source: impl Iterator<Item = Segment>,
         timeout_us: u64,
         mut observe: impl FnMut(&mut Self),
     ) -> Result<JobReport, SessionError> {
+        let mut source = source.peekable();
         let t0 = self.link.now();
         self.pump_until(timeout_us, "telemetry", |s| s.latest.is_some())?;
         let base = self
@@ -356,21 +369,21 @@ impl<L: Link> Session<L> {
         loop {
             let executed = self.latest.map_or(0, |t| t.executed.wrapping_sub(base.1)) as u64;
             // Release segments while the MCU has room for them (2 spare).
-            while next < segments.len()
+            while source.peek().is_some()
                 && self.outbox.is_empty()
                 && (next as u64) < executed + capacity - 2
             {
                 if !started && queued_ticks >= prefill_ticks {
                     break;
                 }
-                queued_ticks += segments[next].duration as u64;
-                self.send(Msg::Segment(segments[next]));
+                let Some(seg) = source.next() else { break };
+                queued_ticks += seg.duration as u64;
+                self.send(Msg::Segment(seg));
                 next += 1;
             }
+            let exhausted = source.peek().is_none();
             if !started
-                && (next == segments.len()
-                    || queued_ticks >= prefill_ticks
-                    || next as u64 >= capacity - 2)
+                && (exhausted || queued_ticks >= prefill_ticks || next as u64 >= capacity - 2)
             {
                 self.pump_until(timeout_us, "prefill acks", Self::settled)?;
                 self.send(Msg::Start);
@@ -387,15 +400,15 @@ impl<L: Link> Session<L> {
                         state: t.state,
                     });
                 }
-                let done = t.executed.wrapping_sub(base.1) as usize >= segments.len();
+                let done = t.executed.wrapping_sub(base.1) as usize >= next;
                 if started
-                    && next == segments.len()
+                    && source.peek().is_none()
                     && done
                     && t.state == State::Idle
                     && self.settled()
                 {
                     return Ok(JobReport {
-                        segments: segments.len(),
+                        segments: next,
                         mcu_received: t.received.wrapping_sub(base.0),
                         mcu_executed: t.executed.wrapping_sub(base.1),
                         sender: self.tx.stats(),
