@@ -98,7 +98,10 @@ mod tests {
     #[test]
     fn best_plane_recovers_a_plane() {
         let n = Vec3::new(0.2, -0.3, 0.9).normalize();
-        let (u, v) = (n.cross(&Vec3::x()).normalize(), n.cross(&Vec3::y()).normalize());
+        let (u, v) = (
+            n.cross(&Vec3::x()).normalize(),
+            n.cross(&Vec3::y()).normalize(),
+        );
         let pts: Vec<Vec3> = (0..9)
             .map(|k| n * 42.0 + u * (k as f64 * 13.0) + v * ((k * k) as f64))
             .collect();

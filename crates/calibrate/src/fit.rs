@@ -123,7 +123,9 @@ pub fn fit_setup(base: &Hexaglide, setup: Setup, rows: &[Measurement]) -> Result
     };
     let x = problem.x.clone();
     let geometry = problem.geometry_at(&x);
-    let machine = base.with_geometry(geometry).map_err(CalibError::BadGeometry)?;
+    let machine = base
+        .with_geometry(geometry)
+        .map_err(CalibError::BadGeometry)?;
     let extras = problem.extras_at(&x);
 
     // Covariance in scaled units from the SVD at the solution: V·Σ⁻²·Vᵀ·σ̂².
@@ -212,17 +214,15 @@ pub fn row_errors(
     registration: &Rigid,
     registered: bool,
 ) -> Result<RowErrors, CalibError> {
-    let home = machine.home_pose();
-    let mut guess = home;
+    let mut guess = machine.home_pose();
     let mut tcp = Vec::with_capacity(rows.len());
     for r in rows {
-        let sol = machine
-            .fk(&r.q, &guess)
-            .or_else(|_| machine.fk(&r.q, &home))
-            .map_err(|source| CalibError::Fk {
+        let sol = crate::sensitivity::fk_robust(machine, &r.q, &guess).map_err(|source| {
+            CalibError::Fk {
                 line: r.line,
                 source,
-            })?;
+            }
+        })?;
         guess = sol.pose;
         tcp.push(sol.pose.platform_to_tcp(Tool::new(r.tool)).pos);
     }
@@ -238,7 +238,11 @@ pub fn row_errors(
                 (x - meas).norm()
             }
             Observed::Point(y) => {
-                let pred = if registered { registration.apply(x) } else { *x };
+                let pred = if registered {
+                    registration.apply(x)
+                } else {
+                    *x
+                };
                 (y - pred).norm()
             }
             Observed::Fixture(f) => {

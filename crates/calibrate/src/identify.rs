@@ -22,6 +22,14 @@ use crate::problem::Problem;
 /// Relative rank threshold on the singular values.
 pub const RANK_TOLERANCE: f64 = 1e-9;
 
+/// Practical identifiability: a parameter combination whose standard uncertainty σ_noise/σ_k
+/// exceeds this (mm) counts as not identified, though the rank is full. The rank test alone is
+/// evaluated at the nominal model's FK poses, which the geometry error tilts by ~1e-3 rad: an
+/// exact deficiency of the true poses (e.g. untilted poses cannot separate B_i from S_i)
+/// appears there as a singular value far above 1e-9·σ_max. 20 mm is 40× the ±0.5 mm errors
+/// calibration looks for and 3× the weakest direction of the useful set-ups simulated here.
+pub const MAX_UNCERTAINTY: f64 = 20.0;
+
 /// A frame motion that a data set may be blind to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Motion {
@@ -57,7 +65,9 @@ impl Motion {
         const BIG: [&str; 3] = ["X", "Y", "Z"];
         const SMALL: [&str; 3] = ["x", "y", "z"];
         match self {
-            Motion::BaseTranslation(a) => format!("a translation of the base frame along {}", BIG[a]),
+            Motion::BaseTranslation(a) => {
+                format!("a translation of the base frame along {}", BIG[a])
+            }
             Motion::BaseRotation(0) => "a rotation of the base frame about the rail axis X".into(),
             Motion::BaseRotation(a) => format!("a rotation of the base frame about {}", BIG[a]),
             Motion::PlatformRotation(2) => {
@@ -68,7 +78,10 @@ impl Motion {
                 SMALL[a]
             ),
             Motion::PlatformTranslation(a) => {
-                format!("a translation of the platform frame along its {} axis", SMALL[a])
+                format!(
+                    "a translation of the platform frame along its {} axis",
+                    SMALL[a]
+                )
             }
         }
     }
@@ -126,14 +139,17 @@ pub struct Identifiability {
     pub all_free: (usize, usize, usize),
     /// Named motions invisible with all 42 free: the gauge freedoms of these data.
     pub gauge: Vec<Motion>,
-    /// If rank-deficient after gauge fixing: what cannot be identified, in words.
+    /// Standard uncertainty (mm) of the weakest parameter combination for the noise of the
+    /// set-up (`Setup::noise`): σ_noise/σ_min.
+    pub weakest: f64,
+    /// If rank-deficient or too weak after gauge fixing: what cannot be identified, in words.
     pub deficient: Vec<String>,
 }
 
 impl Identifiability {
     /// Whether every unknown of the gauge-fixed set-up is identifiable.
     pub fn full_rank(&self) -> bool {
-        self.rank == self.unknowns
+        self.rank == self.unknowns && self.weakest <= MAX_UNCERTAINTY
     }
 
     /// A one-paragraph summary.
@@ -144,8 +160,8 @@ impl Identifiability {
         );
         if self.full_rank() {
             s += &format!(
-                " (identifiable; O1 = {:.4}, condition {:.3e})",
-                self.o1, self.condition
+                " (identifiable; O1 = {:.4}, condition {:.3e}, weakest combination ±{:.3} mm)",
+                self.o1, self.condition, self.weakest
             );
         } else {
             s += " — NOT identifiable: ";
@@ -238,7 +254,13 @@ fn combination(v: &nalgebra::DVector<f64>, names: &[String]) -> String {
         if v[k].abs() < 0.05 {
             break;
         }
-        let sign = if v[k] < 0.0 { "−" } else if s.is_empty() { "" } else { "+" };
+        let sign = if v[k] < 0.0 {
+            "−"
+        } else if s.is_empty() {
+            ""
+        } else {
+            "+"
+        };
         if !s.is_empty() {
             s.push(' ');
         }
@@ -272,12 +294,67 @@ fn invisible_motions(
     (rank, out, null)
 }
 
+/// Cup rows moved onto their cups. A base rotation turns the residual x_k − c of a cup row
+/// instead of cancelling it, so the Jacobian at inconsistent data (the nominal model's TCPs
+/// scatter by the geometry error around each cup) sees that gauge freedom at a level of
+/// scatter/lever ≈ 1e-4 — above the rank threshold. Identifiability is a property of the poses:
+/// analyse at the nominal model's own consistent data, the platform shifted so that the TCP
+/// sits at the cup's centroid, joints from the nominal IK. `None` when there are no cups.
+fn consistent_cups(
+    base: &Hexaglide,
+    rows: &[Measurement],
+) -> Result<Option<Vec<Measurement>>, CalibError> {
+    use crate::model::Observed;
+    use kinematics::Tool;
+    if !rows
+        .iter()
+        .any(|r| matches!(r.observed, Observed::Fixture(Fixture::Cup(_))))
+    {
+        return Ok(None);
+    }
+    let home = base.home_pose();
+    let mut poses = Vec::with_capacity(rows.len());
+    for r in rows {
+        let sol =
+            crate::sensitivity::fk_robust(base, &r.q, &home).map_err(|source| CalibError::Fk {
+                line: r.line,
+                source,
+            })?;
+        poses.push(sol.pose);
+    }
+    let mut out = rows.to_vec();
+    for (k, r) in rows.iter().enumerate() {
+        let Observed::Fixture(f @ Fixture::Cup(_)) = r.observed else {
+            continue;
+        };
+        let tcps: Vec<Vec3> = rows
+            .iter()
+            .zip(&poses)
+            .filter(|(o, _)| o.observed == Observed::Fixture(f))
+            .map(|(o, p)| p.platform_to_tcp(Tool::new(o.tool)).pos)
+            .collect();
+        let c = tcps.iter().fold(Vec3::zeros(), |a, b| a + b) / tcps.len() as f64;
+        let mut p = poses[k];
+        p.pos += c - p.platform_to_tcp(Tool::new(r.tool)).pos;
+        out[k].q = base
+            .ik(&p)
+            .map_err(|source| CalibError::Unreachable {
+                line: r.line,
+                source,
+            })?
+            .joints;
+    }
+    Ok(Some(out))
+}
+
 /// The identifiability of `setup` with `rows` at the nominal geometry of `base`.
 pub fn analyse(
     base: &Hexaglide,
     setup: &Setup,
     rows: &[Measurement],
 ) -> Result<Identifiability, CalibError> {
+    let consistent = consistent_cups(base, rows)?;
+    let rows = consistent.as_deref().unwrap_or(rows);
     let fixed = Problem::new(base, setup.clone(), rows)?;
     let free_all = Problem::new(base, setup.all_free(), rows)?;
     let x0 = nalgebra::DVector::zeros(fixed.n);
@@ -301,7 +378,10 @@ pub fn analyse(
     let smax = sv.max();
     let mut values: Vec<f64> = sv.iter().copied().collect();
     values.sort_by(|a, b| b.total_cmp(a));
-    let rank = values.iter().filter(|&&s| s > RANK_TOLERANCE * smax).count();
+    let rank = values
+        .iter()
+        .filter(|&&s| s > RANK_TOLERANCE * smax)
+        .count();
     let n = fixed.n;
     let full = rank == n && values.len() == n;
     let o1 = if full {
@@ -324,7 +404,32 @@ pub fn analyse(
     let all: Vec<usize> = (0..PARAMS).collect();
     let (structural, gauge, _) = invisible_motions(&jred, &all, sv_all, base, &tcp);
 
+    let noise = setup.noise.position;
+    let weakest = match values.last() {
+        Some(&s) if values.len() == n && s > 0.0 => noise / s,
+        _ => f64::INFINITY,
+    };
     let mut deficient = Vec::new();
+    if full && weakest > MAX_UNCERTAINTY {
+        let names = unknown_names(&fixed);
+        let svd = ev.j.clone().svd(false, true);
+        if let Some(vt) = svd.v_t {
+            let mut weak: Vec<(f64, String)> = svd
+                .singular_values
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| noise / **s > MAX_UNCERTAINTY)
+                .map(|(k, s)| (noise / s, combination(&vt.row(k).transpose(), &names)))
+                .collect();
+            weak.sort_by(|a, b| b.0.total_cmp(&a.0));
+            for (u, c) in weak.iter().take(8) {
+                deficient.push(format!(
+                    "combination {c} is known only to ±{u:.0} mm (noise σ {:.0} µm)",
+                    noise * 1e3
+                ));
+            }
+        }
+    }
     if !full {
         let (jred_fixed, _) = eliminate_extras(&ev.j, fixed.free.len(), smax);
         let (_, named, _) = invisible_motions(&jred_fixed, &fixed.free, smax, base, &tcp);
@@ -334,7 +439,10 @@ pub fn analyse(
         let names = unknown_names(&fixed);
         let (_, null) = null_space(&ev.j, smax);
         for v in null.iter().take(8) {
-            deficient.push(format!("unidentifiable combination {}", combination(v, &names)));
+            deficient.push(format!(
+                "unidentifiable combination {}",
+                combination(v, &names)
+            ));
         }
         if null.len() > 8 {
             deficient.push(format!("and {} more combinations", null.len() - 8));
@@ -353,6 +461,7 @@ pub fn analyse(
         condition,
         all_free: (free_all.n, rank_all, structural),
         gauge,
+        weakest,
         deficient,
     })
 }

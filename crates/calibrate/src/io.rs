@@ -174,7 +174,9 @@ pub fn parse(text: &str, model: Model, tool: f64) -> Result<Vec<Measurement>, Pa
             }
             let q = Joints::from_fn(|i, _| v[i]);
             let observed = match model {
-                Model::Pose => Observed::Pose(Pose::from_mm_deg([v[6], v[7], v[8], v[9], v[10], v[11]])),
+                Model::Pose => {
+                    Observed::Pose(Pose::from_mm_deg([v[6], v[7], v[8], v[9], v[10], v[11]]))
+                }
                 Model::Position => Observed::Point(Vec3::new(v[6], v[7], v[8])),
                 Model::Constraint => Observed::Fixture(fixture(&l.fields[6], l.number)?),
             };

@@ -98,6 +98,35 @@ impl Measurement {
     }
 }
 
+/// The noise the pose model weights its residuals by (standard deviations).
+///
+/// The IK residual of a noisy pose is J·ε (ε the pose noise, J = ∂q/∂χ): correlated and of
+/// pose-dependent size. Weighting each pose's 6 residuals by Cov^{-1/2}, Cov = J·Σ_χ·Jᵀ +
+/// σ_q²·I, makes the least squares the Gauss–Markov (minimum-variance) estimate (Wampler,
+/// Hollerbach & Arai 1995 weight their implicit-loop residuals the same way). Only the ratios
+/// matter for the estimate; the residuals are scaled back to mm of `position`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    /// TCP position (mm, each coordinate).
+    pub position: f64,
+    /// Orientation (rad, about each axis).
+    pub angle: f64,
+    /// Joint readings (mm).
+    pub joint: f64,
+}
+
+impl Default for Noise {
+    /// A laser tracker with a 6-DOF probe: 10 µm, 10 µm over 200 mm, 1 µm encoders
+    /// (notes-mechanism.md §7.3).
+    fn default() -> Self {
+        Noise {
+            position: 0.010,
+            angle: 0.010 / 200.0,
+            joint: 0.001,
+        }
+    }
+}
+
 /// What to identify from a data set.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setup {
@@ -107,6 +136,8 @@ pub struct Setup {
     pub frame: Frame,
     /// Parameters held at nominal (indices into the 42), ascending.
     pub held: Vec<usize>,
+    /// The noise that weights pose rows.
+    pub noise: Noise,
 }
 
 impl Setup {
@@ -135,6 +166,7 @@ impl Setup {
                 frame
             },
             held: held.into_iter().collect(),
+            noise: Noise::default(),
         }
     }
 

@@ -129,7 +129,9 @@ pub fn plan(base: &Hexaglide, opt: &PlanOptions) -> Result<Plan, CalibError> {
     let problem = Problem::new(base, setup.clone(), &rows)?;
     let ev = problem
         .evaluate(&DVector::zeros(problem.n))
-        .ok_or(CalibError::Option("the nominal kinematics failed on a candidate"))?;
+        .ok_or(CalibError::Option(
+            "the nominal kinematics failed on a candidate",
+        ))?;
     let b = ev.j.nrows() / rows.len();
     let n = problem.n;
     let block = |k: usize| ev.j.rows(k * b, b).into_owned();
@@ -156,9 +158,9 @@ pub fn plan(base: &Hexaglide, opt: &PlanOptions) -> Result<Plan, CalibError> {
     // Fedorov exchange: swap a chosen pose for the candidate that raises log det the most.
     for _ in 0..opt.passes {
         let mut improved = false;
-        for slot in 0..chosen.len() {
+        for slot in chosen.iter_mut() {
             let Some(current) = log_det(&a) else { break };
-            let i = chosen[slot];
+            let i = *slot;
             let without = &a - info(i);
             let (Some(wl), Some(winv)) = (log_det(&without), inverse(&without)) else {
                 continue;
@@ -167,14 +169,14 @@ pub fn plan(base: &Hexaglide, opt: &PlanOptions) -> Result<Plan, CalibError> {
                 .filter(|&k| !used[k])
                 .map(|k| (k, wl + gain(&block(k), &winv)))
                 .max_by(|x, y| x.1.total_cmp(&y.1));
-            if let Some((k, v)) = best {
-                if v > current + 1e-9 {
-                    used[i] = false;
-                    used[k] = true;
-                    chosen[slot] = k;
-                    a = without + info(k);
-                    improved = true;
-                }
+            if let Some((k, v)) = best
+                && v > current + 1e-9
+            {
+                used[i] = false;
+                used[k] = true;
+                *slot = k;
+                a = without + info(k);
+                improved = true;
             }
         }
         if !improved {

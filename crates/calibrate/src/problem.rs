@@ -25,7 +25,7 @@ use crate::align::{Rigid, best_plane, best_rigid};
 use crate::error::CalibError;
 use crate::model::{Fixture, Measurement, Observed, Setup};
 use crate::sensitivity::{
-    euler_rate_matrix, fk_tcp_sensitivity, ik_sensitivity, rotation, skew,
+    euler_rate_matrix, fk_robust, fk_tcp_sensitivity, ik_sensitivity, rotation, skew,
 };
 
 /// Angles (registration, plane normals) are scaled by this length (mm): one unit of the scaled
@@ -75,6 +75,8 @@ pub(crate) struct Problem<'a> {
     pub start: Start,
     pub x: DVector<f64>,
     pub last: Option<Evaluation>,
+    /// Pose rows: the whitening σ_p·Cov^{-1/2} of their residuals (`model::Noise`).
+    weights: Vec<Option<kinematics::Matrix6>>,
     /// FK warm starts, one per row.
     warm: RefCell<Vec<Pose>>,
     /// Residual evaluations done.
@@ -91,7 +93,11 @@ fn rows_of(m: &Measurement) -> usize {
 
 /// Two unit vectors completing `n` to an orthonormal basis.
 fn tangents(n: &Vec3) -> (Vec3, Vec3) {
-    let a = if n.x.abs() < 0.9 { Vec3::x() } else { Vec3::y() };
+    let a = if n.x.abs() < 0.9 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
     let t1 = n.cross(&a).normalize();
     (t1, n.cross(&t1))
 }
@@ -156,13 +162,10 @@ impl<'a> Problem<'a> {
                 }
                 _ => {
                     let guess = warm.last().copied().unwrap_or(home);
-                    let sol = base
-                        .fk(&r.q, &guess)
-                        .or_else(|_| base.fk(&r.q, &home))
-                        .map_err(|source| CalibError::Fk {
-                            line: r.line,
-                            source,
-                        })?;
+                    let sol = fk_robust(base, &r.q, &guess).map_err(|source| CalibError::Fk {
+                        line: r.line,
+                        source,
+                    })?;
                     warm.push(sol.pose);
                     tcp.push(sol.pose.platform_to_tcp(Tool::new(r.tool)).pos);
                 }
@@ -182,7 +185,7 @@ impl<'a> Problem<'a> {
                     let mut inst = Vec::new();
                     let mut mach = Vec::new();
                     for (r, w) in rows.iter().zip(&warm) {
-                        let sol = base.fk(&r.q, &home).map_err(|source| CalibError::Fk {
+                        let sol = fk_robust(base, &r.q, w).map_err(|source| CalibError::Fk {
                             line: r.line,
                             source,
                         })?;
@@ -191,7 +194,7 @@ impl<'a> Problem<'a> {
                     }
                     start.reg = best_rigid(&inst, &mach);
                     for (w, r) in warm.iter_mut().zip(rows) {
-                        if let Ok(sol) = base.fk(&r.q, &home) {
+                        if let Ok(sol) = fk_robust(base, &r.q, w) {
                             *w = sol.pose;
                         }
                     }
@@ -244,7 +247,14 @@ impl<'a> Problem<'a> {
                 })?;
             }
         }
-        Ok(Problem {
+        let mut weights = Vec::with_capacity(rows.len());
+        for r in rows {
+            weights.push(match r.observed {
+                Observed::Pose(tcp) => Some(pose_weight(base, &setup, &start, &tcp, r.tool)),
+                _ => None,
+            });
+        }
+        let mut p = Problem {
             base,
             rows,
             free,
@@ -256,8 +266,12 @@ impl<'a> Problem<'a> {
             x: DVector::zeros(n),
             last: None,
             warm: RefCell::new(warm),
+            weights,
             evaluations: 0,
-        })
+        };
+        // The optimiser asks for residuals and Jacobian at the start without `set_params`.
+        p.last = p.evaluate(&p.x);
+        Ok(p)
     }
 
     /// The physical change per unit of scaled unknown j.
@@ -334,7 +348,10 @@ impl<'a> Problem<'a> {
     /// kinematics fails (the optimiser then rejects the step).
     pub fn evaluate(&self, x: &DVector<f64>) -> Option<Evaluation> {
         let g = self.geometry_at(x);
-        let fk_side = self.rows.iter().any(|r| !matches!(r.observed, Observed::Pose(_)));
+        let fk_side = self
+            .rows
+            .iter()
+            .any(|r| !matches!(r.observed, Observed::Pose(_)));
         let machine = if fk_side {
             Some(self.base.with_geometry(g).ok()?)
         } else {
@@ -356,17 +373,21 @@ impl<'a> Problem<'a> {
                         (plat.pos, plat.rotation())
                     };
                     let s = ik_sensitivity(&g, &p, &rot)?;
+                    let w = self.weights[k].unwrap_or_else(kinematics::Matrix6::identity);
+                    let rq = w * (row.q - s.q);
+                    let dq = w * s.dq_dp;
                     for i in 0..6 {
-                        r[at + i] = row.q[i] - s.q[i];
+                        r[at + i] = rq[i];
                         for (c, &pi) in self.free.iter().enumerate() {
-                            j[(at + i, c)] = -s.dq_dp[(i, pi)];
+                            j[(at + i, c)] = -dq[(i, pi)];
                         }
                     }
                     if let Some(o) = self.reg {
                         // dq = J_v·dt + (J_ω − J_v·[P − t]×)·ω, ω = E·dθ.
                         let jv = s.twist.fixed_view::<6, 3>(0, 0).into_owned();
                         let jw = s.twist.fixed_view::<6, 3>(0, 3).into_owned();
-                        let dth = (jw - jv * skew(&(p - t))) * e;
+                        let dth = w * (jw - jv * skew(&(p - t))) * e;
+                        let jv = w * jv;
                         for i in 0..6 {
                             for c in 0..3 {
                                 j[(at + i, o + c)] = -jv[(i, c)];
@@ -378,7 +399,7 @@ impl<'a> Problem<'a> {
                 }
                 obs => {
                     let machine = machine.as_ref()?;
-                    let sol = machine.fk(&row.q, &warm[k]).ok()?;
+                    let sol = fk_robust(machine, &row.q, &warm[k]).ok()?;
                     warm[k] = sol.pose;
                     let rot = sol.pose.rotation();
                     let c = rot * Vec3::new(0.0, 0.0, -row.tool);
@@ -442,6 +463,49 @@ impl<'a> Problem<'a> {
             }
         }
         Some(Evaluation { r, j })
+    }
+}
+
+/// σ_p·Cov^{-1/2} of a pose row's IK residual at the nominal geometry (`model::Noise`): the
+/// TCP noise (δp, δφ) moves the platform by v = δp − [u]×·δφ, ω = δφ with u = R·[0, 0, L], so
+/// Cov = J·T·Σ·Tᵀ·Jᵀ + σ_q²·I. Fixed during the fit, so the Jacobian stays exact.
+fn pose_weight(
+    base: &Hexaglide,
+    setup: &Setup,
+    start: &Start,
+    tcp: &Pose,
+    tool: f64,
+) -> kinematics::Matrix6 {
+    let plat = tcp.tcp_to_platform(Tool::new(tool));
+    let (p, rot) = if setup.registered() {
+        (start.reg.apply(&plat.pos), start.reg.r * plat.rotation())
+    } else {
+        (plat.pos, plat.rotation())
+    };
+    let nz = setup.noise;
+    let Some(s) = ik_sensitivity(base.geometry(), &p, &rot) else {
+        return kinematics::Matrix6::identity();
+    };
+    let u = rot * Vec3::new(0.0, 0.0, tool);
+    let mut t = kinematics::Matrix6::identity();
+    t.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&u)));
+    let sigma = kinematics::Matrix6::from_diagonal(&nalgebra::Vector6::new(
+        nz.position.powi(2),
+        nz.position.powi(2),
+        nz.position.powi(2),
+        nz.angle.powi(2),
+        nz.angle.powi(2),
+        nz.angle.powi(2),
+    ));
+    let jt = s.twist * t;
+    let cov =
+        jt * sigma * jt.transpose() + kinematics::Matrix6::identity() * nz.joint.powi(2).max(1e-18);
+    match cov.cholesky() {
+        Some(c) => match c.l().try_inverse() {
+            Some(li) => li * nz.position,
+            None => kinematics::Matrix6::identity(),
+        },
+        None => kinematics::Matrix6::identity(),
     }
 }
 
@@ -513,7 +577,10 @@ mod tests {
             let err = (fd - ev.j.column(c)).amax();
             worst = worst.max(err / (1.0 + ev.j.column(c).amax()));
         }
-        assert!(worst < 1e-6, "{model:?} {frame:?}: worst relative error {worst:.2e}");
+        assert!(
+            worst < 1e-6,
+            "{model:?} {frame:?}: worst relative error {worst:.2e}"
+        );
     }
 
     #[test]

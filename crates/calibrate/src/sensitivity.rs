@@ -47,7 +47,8 @@ pub fn ik_sensitivity(g: &Geometry, p: &Vec3, r: &Mat3) -> Option<IkSensitivity>
         let rb = r * a.b;
         let b = p + rb - a.s; // b_i = P + R·B_i − S_i
         let rad = a.l * a.l - b.y * b.y - b.z * b.z; // s_i²
-        if !(rad > 0.0) {
+        // Also rejects NaN (a non-finite pose or geometry).
+        if rad.is_nan() || rad <= 0.0 {
             return None;
         }
         let s = rad.sqrt();
@@ -116,4 +117,36 @@ pub fn euler_rate_matrix(theta: &Vec3) -> Mat3 {
 /// R = Rx(θ0)·Ry(θ1)·Rz(θ2).
 pub fn rotation(theta: &Vec3) -> Mat3 {
     kinematics::Pose::new(0.0, 0.0, 0.0, theta.x, theta.y, theta.z).rotation()
+}
+
+/// Forward kinematics that does not give up where a cold start from home fails: the
+/// kinematics crate's damped Newton accepts a step only if the largest joint residual falls,
+/// which a far pose (hundreds of mm from home) can defeat. Then follow a homotopy from the
+/// home joints to `q` in 4, then 16 steps, each warm-started from the last solution.
+pub(crate) fn fk_robust(
+    m: &kinematics::Hexaglide,
+    q: &Joints,
+    guess: &kinematics::Pose,
+) -> Result<kinematics::FkSolution, kinematics::FkError> {
+    if let Ok(s) = m.fk(q, guess) {
+        return Ok(s);
+    }
+    let home = m.home_pose();
+    let first = match m.fk(q, &home) {
+        Ok(s) => return Ok(s),
+        Err(e) => e,
+    };
+    let q0 = m.home_joints();
+    'steps: for steps in [4u32, 16] {
+        let mut p = home;
+        for k in 1..=steps {
+            let qk = q0 + (q - q0) * (f64::from(k) / f64::from(steps));
+            match m.fk(&qk, &p) {
+                Ok(s) => p = s.pose,
+                Err(_) => continue 'steps,
+            }
+        }
+        return m.fk(q, &p);
+    }
+    Err(first)
 }

@@ -56,6 +56,8 @@ pub struct SimOptions {
     pub noise: f64,
     /// Encoder noise σ (mm).
     pub encoder_noise: f64,
+    /// Angle noise σ of a 6-DOF measurement (rad); `None`: `noise` / [`PROBE_LEVER`].
+    pub angle_noise: Option<f64>,
     /// Tool lengths, used in turn (mm).
     pub tools: Vec<f64>,
     /// Number of cups (constraint model; 0: planes).
@@ -80,6 +82,7 @@ impl Default for SimOptions {
             perturb: 0.5,
             noise: 0.010,
             encoder_noise: 0.001,
+            angle_noise: None,
             tools: vec![0.0],
             cups: 6,
             planes: 0,
@@ -174,7 +177,9 @@ pub fn random_poses(
 /// Runs a simulated campaign on a perturbation of `nominal`.
 pub fn simulate(nominal: &Hexaglide, opt: &SimOptions) -> Result<Simulation, CalibError> {
     if opt.tools.is_empty() || !(opt.noise >= 0.0 && opt.encoder_noise >= 0.0) {
-        return Err(CalibError::Option("need a tool length and non-negative noise"));
+        return Err(CalibError::Option(
+            "need a tool length and non-negative noise",
+        ));
     }
     let truth_geometry = perturb(nominal.geometry(), opt.perturb, opt.seed);
     let truth = nominal
@@ -260,7 +265,8 @@ fn measure(
             // Instrument frame: the pose as seen by the instrument, T·χ.
             let r = reg.r * tcp.rotation();
             let pos = reg.apply(&tcp.pos) + gauss3(rng, opt.noise);
-            let noisy = crate::sensitivity::rotation(&gauss3(rng, opt.noise / PROBE_LEVER)) * r;
+            let sa = opt.angle_noise.unwrap_or(opt.noise / PROBE_LEVER);
+            let noisy = crate::sensitivity::rotation(&gauss3(rng, sa)) * r;
             Observed::Pose(Pose::from_rotation(pos, &noisy, &tcp.angles))
         }
         _ => Observed::Point(reg.apply(&tcp.pos) + gauss3(rng, opt.noise)),
@@ -273,6 +279,9 @@ fn measure(
     })
 }
 
+/// True platform poses with their tool lengths (mm).
+pub type PosesWithTools = Vec<(Pose, f64)>;
+
 /// Constraint rows: `per` rows at each of `opt.cups` cups, or on each of `opt.planes` planes.
 /// Returns the rows and the true platform poses.
 fn constraint_rows(
@@ -281,10 +290,12 @@ fn constraint_rows(
     opt: &SimOptions,
     rng: &mut ChaCha8Rng,
     total: usize,
-) -> Result<(Vec<Measurement>, Vec<(Pose, f64)>), CalibError> {
+) -> Result<(Vec<Measurement>, PosesWithTools), CalibError> {
     let fixtures = if opt.cups > 0 { opt.cups } else { opt.planes };
     if fixtures == 0 {
-        return Err(CalibError::Option("the constraint model needs cups or planes"));
+        return Err(CalibError::Option(
+            "the constraint model needs cups or planes",
+        ));
     }
     let per = total.div_ceil(fixtures);
     let mut rows = Vec::new();
@@ -321,7 +332,11 @@ fn constraint_rows(
                 x -= normal * normal.dot(&(x - anchor)); // onto the plane
                 x + normal * (gauss(rng) * opt.noise)
             };
-            let p = Pose { pos: tcp, angles: ang }.tcp_to_platform(Tool::new(l));
+            let p = Pose {
+                pos: tcp,
+                angles: ang,
+            }
+            .tcp_to_platform(Tool::new(l));
             if !allowed(machines, &p) {
                 continue;
             }
@@ -380,15 +395,12 @@ pub fn truth_errors(
     let mut got = Vec::new();
     let mut want_down = Vec::new();
     let mut got_down = Vec::new();
-    let home = model.home_pose();
     for &(p, l) in poses {
         let q = truth
             .ik(&p)
             .map_err(|source| CalibError::Unreachable { line: 0, source })?
             .joints;
-        let sol = model
-            .fk(&q, &p)
-            .or_else(|_| model.fk(&q, &home))
+        let sol = crate::sensitivity::fk_robust(model, &q, &p)
             .map_err(|source| CalibError::Fk { line: 0, source })?;
         want.push(p.platform_to_tcp(Tool::new(l)).pos);
         got.push(sol.pose.platform_to_tcp(Tool::new(l)).pos);
@@ -401,7 +413,11 @@ pub fn truth_errors(
         Rigid::identity()
     };
     let stats = |a: &[Vec3], b: &[Vec3]| {
-        let e: Vec<f64> = a.iter().zip(b).map(|(x, y)| (t.apply(x) - y).norm()).collect();
+        let e: Vec<f64> = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (t.apply(x) - y).norm())
+            .collect();
         let mean = e.iter().sum::<f64>() / e.len().max(1) as f64;
         (mean, e.iter().copied().fold(0.0, f64::max))
     };
