@@ -13,7 +13,7 @@
 //! - Following-error limit per axis: max(ferror_min, ferror_max·|v_ref|/v_max)
 //!   (LinuxCNC `motion` joint ferror).
 //!
-//! Tests: `tests/safety.rs`; closed-loop behaviour in `sim/tests`.
+//! Tests: `sim/tests/safety.rs`; closed-loop behaviour in `controller/tests`.
 
 use protocol::{
     AxisConfig, AxisTelemetry, Config, Fault, Identity, Knot, MAX_AXES, Msg, Param, PerAxis,

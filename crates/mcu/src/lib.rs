@@ -18,7 +18,7 @@
 //! Calling context: [`Core::tick`] runs in the servo timer interrupt;
 //! [`link::McuLink::poll`] runs in the main loop. On hardware the two share
 //! the `Core` under a critical section; the simulator calls them in turn.
-//! Tests: `tests/safety.rs` (boot/reset/fault outputs), unit tests per module,
+//! Tests: unit tests per module; `sim/tests/safety.rs` (boot/reset/fault outputs)
 //! and the closed-loop tests in `sim` and `controller`.
 #![no_std]
 

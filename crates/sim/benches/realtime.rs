@@ -1,7 +1,8 @@
 //! Simulator speed: simulated seconds per wall second with 6 axes at 5 kHz,
 //! the real MCU core, and a host streaming 4 ms segments as real bytes.
 //! One iteration = 1 simulated second; ×real-time = 1 s / (time per iteration).
-//! Run: `cargo bench -p sim --bench realtime`.
+//! Run: `cargo bench -p sim --bench realtime`. (Also `examples/realtime.rs`, a plain timing loop
+//! sharing this harness text.)
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use protocol::{MAX_FRAME, Msg, PerAxis, Seq, encode_frame};
@@ -33,8 +34,8 @@ impl Stream {
     }
     fn new() -> Self {
         let cfg = SimConfig::default();
-        // An hour-long move: 150 mm strokes, 0.5–1 Hz; never ends during the bench.
-        let moves = CosineMoves::new(&cfg, 150.0, 3600.0).with_cycles(1800);
+        // A ten-hour move: 150 mm strokes, 0.5–1 Hz; never ends during the bench.
+        let moves = CosineMoves::new(&cfg, 150.0, 36_000.0).with_cycles(18_000);
         let rig = Rig::new(cfg.clone(), LinkFaults::NONE, 1);
         let mut s = Stream {
             rig,

@@ -86,7 +86,7 @@ impl CosineMoves {
     pub fn segment(&self, cfg: &SimConfig, segment_us: u32, k: u32) -> Segment {
         let n = self.segment_count(segment_us);
         let cpm = cfg.counts_per_mm();
-        let t = (k * segment_us) as f64 * 1e-6;
+        let t = k as f64 * segment_us as f64 * 1e-6;
         let knots: Vec<Knot> = (0..self.start_mm.len())
             .map(|i| {
                 let v = if k == n {
@@ -101,7 +101,7 @@ impl CosineMoves {
             })
             .collect();
         Segment {
-            start: (k - 1) * segment_us,
+            start: (k - 1).wrapping_mul(segment_us), // τ wraps like the MCU clock
             duration: segment_us,
             flags: if k == n { Segment::END } else { 0 },
             end: PerAxis::from_slice(&knots),

@@ -52,7 +52,7 @@ pub struct Bench {
 fn knot(axis: usize, k: u32) -> Knot {
     // From rest: A·(1 − cos ωt), A = 50 mm scaled per axis, 0.5 Hz (157 mm/s peak).
     let w = core::f32::consts::TAU * 0.5;
-    let t = ((k * SEG) % (2 * TICK_HZ)) as f32 / TICK_HZ as f32;
+    let t = ((k % (2 * TICK_HZ / SEG)) * SEG) as f32 / TICK_HZ as f32; // period 2 s, no overflow
     let a = 50_000.0 * (1.0 - 0.1 * axis as f32);
     Knot {
         pos: (a * (1.0 - libm::cosf(w * t))) as i32,
@@ -127,7 +127,7 @@ impl Bench {
             self.k += 1;
             let end: [Knot; 6] = core::array::from_fn(|i| knot(i, self.k));
             let seg = Segment {
-                start: (self.k - 1) * SEG,
+                start: (self.k - 1).wrapping_mul(SEG), // τ wraps like the MCU clock
                 duration: SEG,
                 flags: 0,
                 end: PerAxis::from_slice(&end),
