@@ -1,0 +1,1 @@
+fn main() {} // placeholder so the workspace loads; the planner engineer replaces it

@@ -1,0 +1,293 @@
+//! Path primitives of the TCP pose χ = [x, y, z, α, β, γ] and their derivatives in the path
+//! parameter σ: lines, helices (arcs are helices of zero pitch) and G2 corner blends.
+//!
+//! Owns the closed-form jets (χ, χ′, χ″, χ‴) of each primitive and the TCP → platform map of
+//! a jet for a tool of length L: P = T + R(θ)·[0, 0, L], P′ = T′ + R′·e_z·L, … (DESIGN.md §2).
+//! Does not know feeds, limits or time. σ is arc length for lines and helices and a scaled
+//! Bézier parameter for blends; nothing downstream needs |p′| = 1.
+//!
+//! Blend: the quartic Bézier with control points χ_c − d·u₁, χ_c − d/2·u₁, χ_c,
+//! χ_c + d/2·u₂, χ_c + d·u₂ (χ_c the corner, u₁, u₂ the 6-D line directions per unit σ).
+//! Three collinear control points at each end make the curvature zero there, so the blend
+//! joins its lines with continuous χ′ and χ″ (G2, in position *and* orientation), and with
+//! σ = 2d·t its χ′ equals the lines' exactly. Its midpoint is χ_c + 3d/16·(u₂ − u₁), the
+//! farthest point from the corner, which sizes d for a tolerance ε.
+
+use kinematics::{Pose, Vec3};
+use nalgebra::Vector6;
+
+/// A 6-vector: position (mm) and Euler angles (rad).
+pub(crate) type V6 = Vector6<f64>;
+
+/// χ and its first three σ-derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Jet {
+    pub x: V6,
+    pub d1: V6,
+    pub d2: V6,
+    pub d3: V6,
+}
+
+/// One primitive, evaluated on σ ∈ [0, len].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Shape {
+    /// χ(σ) = c0 + σ·d.
+    Line { c0: V6, d: V6 },
+    /// p(φ) = c + r(φ)·(cos φ·u + sin φ·v) + k·φ·n with r(φ) = r0 + dr·φ and φ = w·σ;
+    /// angles a0 + σ·da.
+    Helix {
+        c: Vec3,
+        u: Vec3,
+        v: Vec3,
+        n: Vec3,
+        r0: f64,
+        dr: f64,
+        k: f64,
+        w: f64,
+        a0: Vec3,
+        da: Vec3,
+    },
+    /// Quartic Bézier with control points `p`, t = σ·inv_len.
+    Bezier { p: [V6; 5], inv_len: f64 },
+}
+
+fn join(p: Vec3, a: Vec3) -> V6 {
+    V6::new(p.x, p.y, p.z, a.x, a.y, a.z)
+}
+
+impl Shape {
+    /// The jet at σ.
+    pub fn eval(&self, s: f64) -> Jet {
+        match *self {
+            Shape::Line { c0, d } => Jet {
+                x: c0 + d * s,
+                d1: d,
+                d2: V6::zeros(),
+                d3: V6::zeros(),
+            },
+            Shape::Helix {
+                c,
+                u,
+                v,
+                n,
+                r0,
+                dr,
+                k,
+                w,
+                a0,
+                da,
+            } => {
+                let phi = w * s;
+                let (sn, cs) = phi.sin_cos();
+                let e = u * cs + v * sn; // e(φ)
+                let ep = v * cs - u * sn; // e′ = e⊥, e⊥′ = −e
+                let r = r0 + dr * phi;
+                // d/dφ: p_φ = r′e + r·e⊥ + k·n; p_φφ = 2r′e⊥ − r·e; p_φφφ = −3r′e − r·e⊥.
+                let p = c + e * r + n * (k * phi);
+                let p1 = (e * dr + ep * r + n * k) * w;
+                let p2 = (ep * (2.0 * dr) - e * r) * (w * w);
+                let p3 = (e * (-3.0 * dr) - ep * r) * (w * w * w);
+                Jet {
+                    x: join(p, a0 + da * s),
+                    d1: join(p1, da),
+                    d2: join(p2, Vec3::zeros()),
+                    d3: join(p3, Vec3::zeros()),
+                }
+            }
+            Shape::Bezier { p, inv_len } => {
+                let t = (s * inv_len).clamp(0.0, 1.0);
+                let m = 1.0 - t;
+                // Bernstein forms of B, B′, B″, B‴ (differences of control points).
+                let b4 = [
+                    m * m * m * m,
+                    4.0 * m * m * m * t,
+                    6.0 * m * m * t * t,
+                    4.0 * m * t * t * t,
+                    t * t * t * t,
+                ];
+                let x = p[0] * b4[0] + p[1] * b4[1] + p[2] * b4[2] + p[3] * b4[3] + p[4] * b4[4];
+                let d: [V6; 4] = core::array::from_fn(|i| p[i + 1] - p[i]);
+                let b3 = [m * m * m, 3.0 * m * m * t, 3.0 * m * t * t, t * t * t];
+                let d1 = (d[0] * b3[0] + d[1] * b3[1] + d[2] * b3[2] + d[3] * b3[3]) * 4.0;
+                let dd: [V6; 3] = core::array::from_fn(|i| d[i + 1] - d[i]);
+                let b2 = [m * m, 2.0 * m * t, t * t];
+                let d2 = (dd[0] * b2[0] + dd[1] * b2[1] + dd[2] * b2[2]) * 12.0;
+                let ddd: [V6; 2] = core::array::from_fn(|i| dd[i + 1] - dd[i]);
+                let d3 = (ddd[0] * m + ddd[1] * t) * 24.0;
+                let l = inv_len;
+                Jet {
+                    x,
+                    d1: d1 * l,
+                    d2: d2 * (l * l),
+                    d3: d3 * (l * l * l),
+                }
+            }
+        }
+    }
+}
+
+/// The pose of a 6-vector.
+pub(crate) fn pose(x: &V6) -> Pose {
+    Pose::from_vector(x)
+}
+
+/// The 6-vector of a pose.
+pub(crate) fn vec6(p: &Pose) -> V6 {
+    p.to_vector()
+}
+
+/// R′·e_z and R″·e_z of R = Rx(α)·Ry(β)·Rz(γ) along a path, by the product rule with
+/// F_k′ = F_k·K_k·θ_k′ and F_k″ = F_k·(K_k·θ_k″ + K_k²·θ_k′²) for each elementary factor
+/// (K_k its generator). Only the third column is needed: R·e_z is the tool axis.
+fn tool_axis_derivatives(a: &Vec3, a1: &Vec3, a2: &Vec3) -> (Vec3, Vec3, Vec3) {
+    use kinematics::Mat3;
+    let generator = |k: usize| match k {
+        0 => Mat3::new(0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0),
+        1 => Mat3::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0),
+        _ => Mat3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+    let rot = |k: usize, t: f64| {
+        let (s, c) = t.sin_cos();
+        match k {
+            0 => Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+            1 => Mat3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+            _ => Mat3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+        }
+    };
+    let f: [Mat3; 3] = core::array::from_fn(|k| rot(k, a[k]));
+    let f1: [Mat3; 3] = core::array::from_fn(|k| f[k] * generator(k) * a1[k]);
+    let f2: [Mat3; 3] = core::array::from_fn(|k| {
+        let g = generator(k);
+        f[k] * (g * a2[k] + g * g * (a1[k] * a1[k]))
+    });
+    let r = f[0] * f[1] * f[2];
+    let r1 = f1[0] * f[1] * f[2] + f[0] * f1[1] * f[2] + f[0] * f[1] * f1[2];
+    let r2 = f2[0] * f[1] * f[2]
+        + f[0] * f2[1] * f[2]
+        + f[0] * f[1] * f2[2]
+        + (f1[0] * f1[1] * f[2] + f1[0] * f[1] * f1[2] + f[0] * f1[1] * f1[2]) * 2.0;
+    let ez = Vec3::z();
+    (r * ez, r1 * ez, r2 * ez)
+}
+
+/// The platform pose, χ′ and χ″ of a TCP jet for a tool of `length` mm.
+pub(crate) fn platform(jet: &Jet, length: f64) -> (Pose, V6, V6) {
+    if length == 0.0 {
+        return (pose(&jet.x), jet.d1, jet.d2);
+    }
+    let a = jet.x.fixed_rows::<3>(3).into_owned();
+    let a1 = jet.d1.fixed_rows::<3>(3).into_owned();
+    let a2 = jet.d2.fixed_rows::<3>(3).into_owned();
+    let (z, z1, z2) = tool_axis_derivatives(&a, &a1, &a2);
+    let mut x = jet.x;
+    let mut d1 = jet.d1;
+    let mut d2 = jet.d2;
+    for i in 0..3 {
+        x[i] += z[i] * length;
+        d1[i] += z1[i] * length;
+        d2[i] += z2[i] * length;
+    }
+    (pose(&x), d1, d2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Central differences of χ, χ′, χ″ must match χ′, χ″, χ‴.
+    fn check_jet(shape: &Shape, len: f64) {
+        let h = 1e-5 * len.max(1.0);
+        for i in 1..10 {
+            let s = len * i as f64 / 10.0;
+            let (a, b, c) = (shape.eval(s - h), shape.eval(s), shape.eval(s + h));
+            let scale = 1.0 + b.d1.amax() + b.d2.amax() + b.d3.amax();
+            assert!(
+                ((c.x - a.x) / (2.0 * h) - b.d1).amax() < 1e-6 * scale,
+                "χ′ at {s}"
+            );
+            assert!(
+                ((c.d1 - a.d1) / (2.0 * h) - b.d2).amax() < 1e-6 * scale,
+                "χ″ at {s}"
+            );
+            assert!(
+                ((c.d2 - a.d2) / (2.0 * h) - b.d3).amax() < 1e-5 * scale,
+                "χ‴ at {s}"
+            );
+        }
+    }
+
+    #[test]
+    fn helix_jet_matches_finite_differences() {
+        let shape = Shape::Helix {
+            c: Vec3::new(1.0, 2.0, -500.0),
+            u: Vec3::x(),
+            v: Vec3::y(),
+            n: Vec3::z(),
+            r0: 20.0,
+            dr: 0.3,
+            k: 1.5,
+            w: 0.04,
+            a0: Vec3::new(0.1, 0.0, -0.1),
+            da: Vec3::new(0.001, 0.002, 0.0),
+        };
+        check_jet(&shape, 100.0);
+    }
+
+    #[test]
+    fn bezier_jet_matches_finite_differences_and_joins_g2() {
+        let c = V6::new(0.0, 0.0, -500.0, 0.1, 0.0, 0.0);
+        let u1 = V6::new(1.0, 0.0, 0.0, 0.001, 0.0, 0.0);
+        let u2 = V6::new(0.0, 1.0, 0.0, 0.0, -0.002, 0.0);
+        let d = 2.0;
+        let p = [
+            c - u1 * d,
+            c - u1 * (d / 2.0),
+            c,
+            c + u2 * (d / 2.0),
+            c + u2 * d,
+        ];
+        let shape = Shape::Bezier {
+            p,
+            inv_len: 1.0 / (2.0 * d),
+        };
+        check_jet(&shape, 2.0 * d);
+        let start = shape.eval(0.0);
+        let end = shape.eval(2.0 * d);
+        assert!((start.d1 - u1).amax() < 1e-12 && start.d2.amax() < 1e-12);
+        assert!((end.d1 - u2).amax() < 1e-12 && end.d2.amax() < 1e-12);
+        let mid = shape.eval(d).x;
+        assert!((mid - (c + (u2 - u1) * (3.0 * d / 16.0))).amax() < 1e-12);
+    }
+
+    #[test]
+    fn tool_offset_jet_matches_finite_differences() {
+        let line = Shape::Line {
+            c0: V6::new(0.0, 0.0, -600.0, 0.1, -0.2, 0.3),
+            d: V6::new(0.5, 0.5, 0.0, 0.002, 0.001, -0.003),
+        };
+        let helix = Shape::Helix {
+            c: Vec3::new(0.0, 0.0, -600.0),
+            u: Vec3::x(),
+            v: Vec3::y(),
+            n: Vec3::z(),
+            r0: 30.0,
+            dr: 0.0,
+            k: 0.0,
+            w: 1.0 / 30.0,
+            a0: Vec3::new(0.1, 0.2, 0.0),
+            da: Vec3::new(0.003, -0.002, 0.001),
+        };
+        for shape in [line, helix] {
+            let h = 1e-4;
+            let (_, d1, d2) = platform(&shape.eval(10.0), 120.0);
+            let (pa, _, d2a) = platform(&shape.eval(10.0 - h), 120.0);
+            let (pb, _, d2b) = platform(&shape.eval(10.0 + h), 120.0);
+            let fd1 = (pb.to_vector() - pa.to_vector()) / (2.0 * h);
+            assert!((fd1 - d1).amax() < 1e-6, "{fd1} vs {d1}");
+            let (_, d1a, _) = platform(&shape.eval(10.0 - h), 120.0);
+            let (_, d1b, _) = platform(&shape.eval(10.0 + h), 120.0);
+            assert!(((d1b - d1a) / (2.0 * h) - d2).amax() < 1e-6);
+            let _ = (d2a, d2b);
+        }
+    }
+}

@@ -1,0 +1,113 @@
+//! Time-optimal feed along a blended pose path, in two passes: reachability analysis on a path
+//! grid under Cartesian *and* joint limits (TOPP-RA, Pham & Pham 2018), then a jerk-limited
+//! profile inside that envelope, streamed through a bounded look-ahead window.
+//!
+//! # Method
+//! 1. **Path** (`path.rs`, `geom.rs`): lines, arcs and helices of the TCP with A/B/C
+//!    interpolated linearly along them; `G64 Q` merges near-collinear lines; line–line corners
+//!    get a G2 quartic Bézier in all six coordinates, sized by `G64 P` and using at most half of
+//!    either line; `G61`, rapids and non-tangent corners next to arcs stop exactly.
+//! 2. **Envelope** (`topp.rs`): on a grid of the path parameter s (≤ `grid_step`, finer on
+//!    blends), every limit becomes linear in (s̈, ṡ²) through the exact path derivatives
+//!    (`Kinematics::path_derivatives`: q′ = ∂q/∂χ·χ′, q″ = ∂q/∂χ·χ″ + χ′ᵀ∂²q/∂χ²χ′):
+//!    |q_j′|·ṡ ≤ V_j, |q_j′·s̈ + q_j″·ṡ²| ≤ A_j for each joint, the feed |p′|·ṡ ≤ F, per-axis
+//!    TCP acceleration, angular rate and acceleration. A backward pass computes the controllable
+//!    sets and a forward pass the time-optimal ṡ(s) (Pham & Pham, IEEE T-RO 34(3), 2018;
+//!    box constraints solved in closed form, notes-planning.md §3.3). Jerk enters the envelope
+//!    as speed caps from the geometric terms q‴·ṡ³ and p‴·ṡ³ and at curvature steps.
+//! 3. **Jerk** (`profile.rs`): the envelope's s(t) is averaged over a window T = 2A/J (FIR
+//!    kinematic smoothing: Biagiotti & Melchiorri 2012; Tajima & Sencer 2016), which bounds s⃛
+//!    and keeps the path; every stop gets a standstill of T so the averaged motion stops exactly
+//!    there. The averaged profile is checked at every knot against every limit (velocity,
+//!    acceleration, finite-difference jerk; joints and TCP) and the envelope is lowered where it
+//!    fails (`planner.rs`). Cost: about T per stop over the bound (notes-planning.md §6).
+//! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm ending in a stop is planned and
+//!    its first half committed; memory depends on the window, not on the program.
+//! 5. **Output** (`output.rs`): knots every `knot_period` with exact IK position and velocity of
+//!    every joint; joints follow cubic Hermite segments between them; `verify.rs` samples those
+//!    at the servo period, maps them back by FK and measures everything against the limits and
+//!    the programmed path.
+//! 6. **Bound and baseline**, same grid, same windows: T*₂ (all velocity and acceleration
+//!    limits, no jerk — no jerk-limited plan can beat it) and the Cartesian-only plan, derated
+//!    by the one global factor that makes it respect every joint limit.
+//!
+//! Rejected: Cartesian planning derated by one global factor so that no slider exceeds its
+//! limit (LinuxCNC with non-trivial kinematics today). It runs the whole program at its worst
+//! pose's speed; it is computed here only as the baseline. Rejected for the jerk layer:
+//! third-order TOPP (Pham & Pham, ICRA 2017), whose profiles do not join smoothly and whose
+//! integration stops at singularities, and per-segment Ruckig solves in the loop (LinuxCNC
+//! PR #4154's "solve storm").
+//!
+//! Deterministic: no clock is read (architecture invariant 5, `clippy.toml`); the same moves
+//! and machine give bit-identical knots (`tests/plan.rs`).
+//!
+//! # Use
+//! ```
+//! use kinematics::{Hexaglide, Pose, Tool};
+//! use planner::{Config, Limits, Move, Planner};
+//! let machine = Hexaglide::default_machine();
+//! let start = Pose::new(0.0, 0.0, -560.0, 0.0, 0.0, 0.0);
+//! let mut p = Planner::new(&machine, Tool::NONE, start, Limits::default(), Config::default()).unwrap();
+//! p.push(&Move::line(Pose::new(50.0, 0.0, -560.0, 0.0, 0.0, 0.0), 3000.0, 1)).unwrap();
+//! p.finish().unwrap();
+//! let mut last = None;
+//! while let Some(k) = p.pop() { last = Some(k); } // send (t, q, q̇) to the MCU
+//! assert!((last.unwrap().tcp.pos.x - 50.0).abs() < 1e-9);
+//! ```
+
+mod error;
+mod geom;
+mod limits;
+mod moves;
+mod output;
+mod path;
+mod planner;
+mod profile;
+mod topp;
+mod verify;
+
+pub use error::{ArcProblem, PlanError};
+pub use limits::{Config, Limits};
+pub use moves::{Corner, Feed, Move, MoveKind};
+pub use output::{JointSegment, Knot};
+pub use path::SegmentKind;
+pub use planner::{Planner, Stats};
+pub use verify::{Verifier, VerifyReport, verify_plan};
+
+use kinematics::{Kinematics, Pose, Tool};
+
+/// A whole plan in memory (tests, small programs): the knots and the figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Every knot, in time order.
+    pub knots: Vec<Knot>,
+    /// The run's figures.
+    pub stats: Stats,
+}
+
+/// Plans `moves` from rest at `start` and collects every knot.
+pub fn plan(
+    kin: &dyn Kinematics,
+    tool: Tool,
+    start: Pose,
+    moves: &[Move],
+    lim: &Limits,
+    cfg: &Config,
+) -> Result<Plan, PlanError> {
+    let mut p = Planner::new(kin, tool, start, *lim, *cfg)?;
+    let mut knots = Vec::new();
+    for m in moves {
+        p.push(m)?;
+        while let Some(k) = p.pop() {
+            knots.push(k);
+        }
+    }
+    p.finish()?;
+    while let Some(k) = p.pop() {
+        knots.push(k);
+    }
+    Ok(Plan {
+        knots,
+        stats: *p.stats(),
+    })
+}

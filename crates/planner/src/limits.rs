@@ -1,0 +1,124 @@
+//! The limits the planner must respect and the knobs of the method.
+//!
+//! Owns [`Limits`] (joint and Cartesian velocity, acceleration and jerk; plain numbers the
+//! caller fills, e.g. from the machine file) and [`Config`] (grid, look-ahead, servo and knot
+//! periods, safety margins). Does not know the machine file: `Default` is DESIGN.md §3.
+
+use kinematics::units::rad;
+
+/// Velocity, acceleration and jerk limits. Millimetres, radians and seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Joint (slider) speed, mm/s.
+    pub joint_velocity: [f64; 6],
+    /// Joint acceleration, mm/s².
+    pub joint_accel: [f64; 6],
+    /// Joint jerk, mm/s³.
+    pub joint_jerk: [f64; 6],
+    /// Largest TCP speed (mm/s); also the speed of rapids.
+    pub max_feed: f64,
+    /// Cartesian TCP acceleration per axis X, Y, Z (mm/s²).
+    pub cart_accel: f64,
+    /// Cartesian TCP jerk per axis (mm/s³).
+    pub cart_jerk: f64,
+    /// Angular rate of each of A, B, C (rad/s).
+    pub angular_velocity: f64,
+    /// Angular acceleration of each of A, B, C (rad/s²).
+    pub angular_accel: f64,
+    /// Corner tolerance of `G64` without `P` (mm).
+    pub default_tolerance: f64,
+}
+
+impl Default for Limits {
+    /// The default machine of DESIGN.md §3.
+    fn default() -> Limits {
+        Limits {
+            joint_velocity: [500.0; 6],
+            joint_accel: [5000.0; 6],
+            joint_jerk: [100_000.0; 6],
+            max_feed: 20_000.0 / 60.0,
+            cart_accel: 3000.0,
+            cart_jerk: 50_000.0,
+            angular_velocity: rad(90.0),
+            angular_accel: rad(900.0),
+            default_tolerance: 0.01,
+        }
+    }
+}
+
+impl Limits {
+    /// The jerk-filter window T (s): a moving average of width T bounds s⃛ by the spread of s̈
+    /// over T, so T = 2·A/J for the tightest axis makes |q′·s⃛| ≤ J (profile.rs).
+    pub fn fir_window(&self) -> f64 {
+        let mut t = 2.0 * self.cart_accel / self.cart_jerk;
+        for j in 0..6 {
+            t = t.max(2.0 * self.joint_accel[j] / self.joint_jerk[j]);
+        }
+        t
+    }
+
+    /// Whether every limit is a positive finite number.
+    pub fn is_valid(&self) -> bool {
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        self.joint_velocity.iter().all(|&x| pos(x))
+            && self.joint_accel.iter().all(|&x| pos(x))
+            && self.joint_jerk.iter().all(|&x| pos(x))
+            && [
+                self.max_feed,
+                self.cart_accel,
+                self.cart_jerk,
+                self.angular_velocity,
+                self.angular_accel,
+            ]
+            .into_iter()
+            .all(pos)
+            && self.default_tolerance.is_finite()
+            && self.default_tolerance >= 0.0
+    }
+}
+
+/// Method parameters. `Default` is what the tests and benchmarks use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Config {
+    /// Largest path-grid step (mm of path parameter).
+    pub grid_step: f64,
+    /// Look-ahead: a window is planned once this much path (mm) is queued; its first half is
+    /// committed. The window always ends at a stop, so any value is safe; shorter is slower.
+    pub lookahead: f64,
+    /// Most grid points in one window (bounds memory on dense programs).
+    pub max_window_points: usize,
+    /// Time between output knots (s).
+    pub knot_period: f64,
+    /// Servo period used by `verify` and for the discrete-jerk cap at curvature steps (s).
+    pub servo_period: f64,
+    /// Share of the velocity limits the envelope may use (covers interpolation between knots).
+    pub velocity_margin: f64,
+    /// Share of the acceleration limits the envelope may use.
+    pub accel_margin: f64,
+    /// Share of the jerk limits the profile may use (finite-difference jerk is noisier).
+    pub jerk_margin: f64,
+    /// Orientation tolerance of corner blends (rad), the angular twin of `G64 P`.
+    pub orientation_tolerance: f64,
+    /// Distance (mm) between full workspace checks along the path (IK runs at every point).
+    pub check_step: f64,
+    /// Most repair rounds per window before giving up on a residual violation.
+    pub max_repairs: usize,
+}
+
+impl Default for Config {
+    fn default() -> Config {
+        Config {
+            grid_step: 1.0,
+            lookahead: 100.0,
+            max_window_points: 4096,
+            knot_period: 0.004,
+            servo_period: 0.001,
+            velocity_margin: 0.999,
+            accel_margin: 0.995,
+            jerk_margin: 0.95,
+            orientation_tolerance: 0.002,
+            check_step: 5.0,
+            max_repairs: 24,
+        }
+    }
+}

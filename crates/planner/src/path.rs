@@ -1,0 +1,609 @@
+//! From moves to path segments: `G64 Q` merging, corner blending within `G64 P`, exact stops.
+//!
+//! Owns the two streaming stages that turn [`Move`]s into [`Segment`]s with a global path
+//! parameter s: the merger (a run of lines whose interior points stay within Q of the chord
+//! becomes one line, as LinuxCNC's naive-CAM detector) and the blender (line–line corners get a
+//! G2 quartic Bézier, `geom.rs`, sized so its midpoint stays within P of the corner and using at
+//! most half of either line; `G61`, rapids and non-tangent corners involving arcs stop exactly;
+//! tangent line–arc joins pass without stopping). Each stage holds at most one run or move, so
+//! memory does not grow with the program. Does not know limits or time.
+
+use std::collections::VecDeque;
+
+use kinematics::{Pose, Vec3, units::rad};
+
+use crate::error::{ArcProblem, PlanError};
+use crate::geom::{Jet, Shape, V6, vec6};
+use crate::moves::{Corner, Feed, Move, MoveKind};
+
+/// Path length (mm of σ) given to one radian of a move of the angles only, so such moves get
+/// a grid and a parameter like any other.
+pub(crate) const ROTATION_LENGTH: f64 = 100.0;
+
+/// Longest run merged by `G64 Q` (bounds the work per merged point).
+const MAX_MERGE: usize = 64;
+
+/// Direction change (rad) below which a join counts as tangent.
+const TANGENT: f64 = 1e-6;
+
+/// What kind of primitive a segment is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SegmentKind {
+    /// A programmed (possibly trimmed or merged) line.
+    Line,
+    /// A programmed arc or helix.
+    Arc,
+    /// A corner blend.
+    Blend,
+}
+
+/// One primitive of the planned path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Segment {
+    pub shape: Shape,
+    pub kind: SegmentKind,
+    /// σ-length.
+    pub len: f64,
+    /// Global path parameter at σ = 0.
+    pub s0: f64,
+    /// TCP speed cap (mm/s) on |p′|·ṡ.
+    pub feed: f64,
+    /// Angular speed cap (rad/s) on |θ′|·ṡ, for moves of the angles only.
+    pub ang_feed: f64,
+    /// `Some(dwell)`: the path stops at the end of this segment and stands `dwell` seconds.
+    pub stop: Option<f64>,
+    /// Source line.
+    pub line: u32,
+    /// Range of input-move indices whose programmed geometry this segment follows.
+    pub moves: (u64, u64),
+    /// Whether this is a rapid.
+    pub rapid: bool,
+}
+
+impl Segment {
+    pub fn s1(&self) -> f64 {
+        self.s0 + self.len
+    }
+    pub fn eval(&self, s: f64) -> Jet {
+        self.shape.eval((s - self.s0).clamp(0.0, self.len))
+    }
+}
+
+/// A move after validation, with its start pose and resolved geometry.
+#[derive(Debug, Clone, Copy)]
+struct Prim {
+    shape: Shape,
+    kind: SegmentKind,
+    len: f64,
+    end: V6,
+    feed: f64,
+    ang_feed: f64,
+    rapid: bool,
+    corner: Corner,
+    line: u32,
+    moves: (u64, u64),
+    dwell: Option<f64>,
+}
+
+impl Prim {
+    /// Unit-σ direction at the end and the start.
+    fn dir_end(&self) -> V6 {
+        self.shape.eval(self.len).d1
+    }
+    fn dir_start(&self) -> V6 {
+        self.shape.eval(0.0).d1
+    }
+}
+
+fn finite(p: &Pose) -> bool {
+    p.to_vector().iter().all(|x| x.is_finite())
+}
+
+/// Feed caps (mm/s on TCP speed, rad/s on angular speed) of a move of σ-length `len` that moves
+/// the TCP `dist` mm and the angles `ang` rad.
+fn feed_caps(
+    feed: Feed,
+    len: f64,
+    dist: f64,
+    ang: f64,
+    max_feed: f64,
+    line: u32,
+) -> Result<(f64, f64, bool), PlanError> {
+    let pos = |f: f64| {
+        if f.is_finite() && f > 0.0 {
+            Ok(f)
+        } else {
+            Err(PlanError::BadFeed { line, feed: f })
+        }
+    };
+    let translating = dist > 1e-9;
+    Ok(match feed {
+        Feed::Rapid => (max_feed, f64::INFINITY, true),
+        Feed::PerMinute(f) => {
+            let f = pos(f)? / 60.0;
+            if translating {
+                (f.min(max_feed), f64::INFINITY, false)
+            } else {
+                // LinuxCNC: a move of rotary axes only reads F as degrees per minute.
+                (max_feed, rad(f), false)
+            }
+        }
+        Feed::InverseTime(f) => {
+            let per_s = pos(f)? / 60.0; // the move takes 1/F minutes
+            if translating {
+                ((dist * per_s).min(max_feed), f64::INFINITY, false)
+            } else {
+                let _ = len;
+                (max_feed, ang * per_s, false)
+            }
+        }
+    })
+}
+
+/// Resolves a move (not a dwell) starting at `start` into a primitive.
+fn resolve(m: &Move, start: &V6, idx: u64, max_feed: f64) -> Result<Prim, PlanError> {
+    let line = m.line;
+    let (shape, kind, len, end, dist, ang) = match m.kind {
+        MoveKind::Line { end } => {
+            if !finite(&end) {
+                return Err(PlanError::NotFinite {
+                    line,
+                    what: "end pose",
+                });
+            }
+            let e = vec6(&end);
+            let delta = e - start;
+            let dist = delta.fixed_rows::<3>(0).norm();
+            let ang = delta.fixed_rows::<3>(3).norm();
+            let len = if dist > 1e-9 {
+                dist
+            } else {
+                ang * ROTATION_LENGTH
+            };
+            let d = if len > 0.0 { delta / len } else { V6::zeros() };
+            (
+                Shape::Line { c0: *start, d },
+                SegmentKind::Line,
+                len,
+                e,
+                dist,
+                ang,
+            )
+        }
+        MoveKind::Arc {
+            end,
+            centre,
+            normal,
+            turns,
+        } => {
+            if !finite(&end) || !centre.iter().all(|x| x.is_finite()) {
+                return Err(PlanError::NotFinite {
+                    line,
+                    what: "arc end or centre",
+                });
+            }
+            let bad = |reason| PlanError::BadArc { line, reason };
+            if turns == 0 {
+                return Err(bad(ArcProblem::ZeroTurns));
+            }
+            let nn = normal.norm();
+            if !(nn.is_finite() && nn > 1e-9) {
+                return Err(bad(ArcProblem::BadNormal));
+            }
+            let n = normal / nn;
+            let e = vec6(&end);
+            let p0: Vec3 = start.fixed_rows::<3>(0).into_owned();
+            let p1 = end.pos;
+            // Centre moved into the start's plane (its normal component is meaningless).
+            let c = centre + n * (p0 - centre).dot(&n);
+            let r0v = p0 - c;
+            let r0 = r0v.norm();
+            if r0 < 1e-6 {
+                return Err(bad(ArcProblem::ZeroRadius { radius: r0 }));
+            }
+            let u = r0v / r0;
+            let v = n.cross(&u);
+            let rel = p1 - c;
+            let k_total = rel.dot(&n);
+            let plane = rel - n * k_total;
+            let r1 = plane.norm();
+            // The interpreter checks the radii; a small residue is spread as a spiral.
+            if (r1 - r0).abs() > 1e-3 * r0.max(1.0) {
+                return Err(bad(ArcProblem::RadiusMismatch { start: r0, end: r1 }));
+            }
+            let mut phi = plane.dot(&v).atan2(plane.dot(&u));
+            if phi <= 1e-12 {
+                phi += std::f64::consts::TAU;
+            }
+            let phi = phi + std::f64::consts::TAU * (turns - 1) as f64;
+            let k = k_total / phi;
+            let rm = 0.5 * (r0 + r1);
+            let len = phi * (rm * rm + k * k).sqrt();
+            let a0: Vec3 = start.fixed_rows::<3>(3).into_owned();
+            let da = (end.angles - a0) / len;
+            let shape = Shape::Helix {
+                c,
+                u,
+                v,
+                n,
+                r0,
+                dr: (r1 - r0) / phi,
+                k,
+                w: phi / len,
+                a0,
+                da,
+            };
+            (
+                shape,
+                SegmentKind::Arc,
+                len,
+                e,
+                len,
+                (end.angles - a0).norm(),
+            )
+        }
+        MoveKind::Dwell { .. } => unreachable_dwell(),
+    };
+    let (feed, ang_feed, rapid) = feed_caps(m.feed, len, dist, ang, max_feed, line)?;
+    Ok(Prim {
+        shape,
+        kind,
+        len,
+        end,
+        feed,
+        ang_feed,
+        rapid,
+        corner: m.corner,
+        line,
+        moves: (idx, idx),
+        dwell: None,
+    })
+}
+
+/// Dwells never reach `resolve` (the blender handles them first); this keeps the match total
+/// without a panic path.
+fn unreachable_dwell() -> (Shape, SegmentKind, f64, V6, f64, f64) {
+    (
+        Shape::Line {
+            c0: V6::zeros(),
+            d: V6::zeros(),
+        },
+        SegmentKind::Line,
+        0.0,
+        V6::zeros(),
+        0.0,
+        0.0,
+    )
+}
+
+/// The streaming path builder: moves in, segments out.
+#[derive(Debug)]
+pub(crate) struct PathBuilder {
+    max_feed: f64,
+    default_tolerance: f64,
+    orientation_tolerance: f64,
+    /// The TCP pose at the end of everything pushed so far.
+    cur: V6,
+    /// Input move index of the next push.
+    next_idx: u64,
+    /// Merge run: moves that may still become one line (first..last), with their end points.
+    run: Vec<(Move, u64, V6)>,
+    run_start: V6,
+    /// The move whose end corner is not decided yet, and how much of its start a blend took.
+    pending: Option<(Prim, f64)>,
+    /// Global s of the next emitted segment.
+    s: f64,
+    pub out: VecDeque<Segment>,
+}
+
+impl PathBuilder {
+    pub fn new(
+        start: &Pose,
+        max_feed: f64,
+        default_tolerance: f64,
+        orientation_tolerance: f64,
+    ) -> PathBuilder {
+        PathBuilder {
+            max_feed,
+            default_tolerance,
+            orientation_tolerance,
+            cur: vec6(start),
+            next_idx: 0,
+            run: Vec::new(),
+            run_start: vec6(start),
+            pending: None,
+            s: 0.0,
+            out: VecDeque::new(),
+        }
+    }
+
+    pub fn push(&mut self, m: &Move) -> Result<(), PlanError> {
+        let idx = self.next_idx;
+        self.next_idx += 1;
+        if let MoveKind::Dwell { seconds } = m.kind {
+            if !(seconds.is_finite() && seconds >= 0.0) {
+                return Err(PlanError::NotFinite {
+                    line: m.line,
+                    what: "dwell time",
+                });
+            }
+            self.flush_run()?;
+            self.stop_pending(seconds);
+            return Ok(());
+        }
+        if let Corner::Blend {
+            tolerance: Some(t),
+            merge,
+        } = m.corner
+        {
+            if !(t.is_finite() && t >= 0.0 && merge.is_finite() && merge >= 0.0) {
+                return Err(PlanError::NotFinite {
+                    line: m.line,
+                    what: "G64 tolerance",
+                });
+            }
+        }
+        let end = match m.kind {
+            MoveKind::Line { end } | MoveKind::Arc { end, .. } => end,
+            MoveKind::Dwell { .. } => return Ok(()),
+        };
+        if !finite(&end) {
+            return Err(PlanError::NotFinite {
+                line: m.line,
+                what: "end pose",
+            });
+        }
+        let e = vec6(&end);
+        if self.try_merge(m, idx, &e) {
+            self.cur = e;
+            return Ok(());
+        }
+        self.flush_run()?;
+        if mergeable(m) {
+            self.run_start = self.cur;
+            self.run.push((*m, idx, e));
+            self.cur = e;
+            return Ok(());
+        }
+        let prim = resolve(m, &self.cur, idx, self.max_feed)?;
+        self.cur = e;
+        self.accept(prim);
+        Ok(())
+    }
+
+    /// Ends the program: everything is emitted, the last segment stops.
+    pub fn finish(&mut self) -> Result<(), PlanError> {
+        self.flush_run()?;
+        self.stop_pending(0.0);
+        Ok(())
+    }
+
+    fn try_merge(&mut self, m: &Move, idx: u64, e: &V6) -> bool {
+        let Some((first, _, _)) = self.run.first() else {
+            return false;
+        };
+        if !mergeable(m)
+            || m.feed != first.feed
+            || m.corner != first.corner
+            || self.run.len() >= MAX_MERGE
+        {
+            return false;
+        }
+        let Corner::Blend { merge: q, .. } = m.corner else {
+            return false;
+        };
+        let a = self.run_start;
+        let chord = e - a;
+        let cp = chord.fixed_rows::<3>(0).into_owned();
+        let l2 = cp.norm_squared();
+        if l2 < 1e-18 {
+            return false;
+        }
+        let mut last_t = 0.0;
+        for (_, _, p) in &self.run {
+            let rel = p - a;
+            let t = rel.fixed_rows::<3>(0).dot(&cp) / l2;
+            if !(t > last_t && t < 1.0) {
+                return false; // the run must advance along the chord
+            }
+            let off = rel - chord * t;
+            if off.fixed_rows::<3>(0).norm() > q
+                || off.fixed_rows::<3>(3).norm() > self.orientation_tolerance
+            {
+                return false;
+            }
+            last_t = t;
+        }
+        self.run.push((*m, idx, *e));
+        true
+    }
+
+    fn flush_run(&mut self) -> Result<(), PlanError> {
+        if self.run.is_empty() {
+            return Ok(());
+        }
+        let (first, lo, _) = self.run[0];
+        let (last, hi, end) = self.run[self.run.len() - 1];
+        self.run.clear();
+        let mut m = first;
+        m.kind = MoveKind::Line {
+            end: crate::geom::pose(&end),
+        };
+        m.corner = last.corner;
+        let mut prim = resolve(&m, &self.run_start, lo, self.max_feed)?;
+        prim.moves = (lo, hi);
+        self.accept(prim);
+        Ok(())
+    }
+
+    /// Decides the corner between the pending move and `next`, emits the pending move.
+    fn accept(&mut self, next: Prim) {
+        if next.len <= 0.0 {
+            return; // a move to where we are: nothing to plan
+        }
+        let Some((prev, trim)) = self.pending.take() else {
+            self.pending = Some((next, 0.0));
+            return;
+        };
+        let u1 = prev.dir_end();
+        let u2 = next.dir_start();
+        let turn = angle(&u1, &u2);
+        let exact = matches!(prev.corner, Corner::ExactStop) || prev.rapid || next.rapid;
+        if exact {
+            self.emit(&prev, trim, prev.len, Some(0.0));
+            self.pending = Some((next, 0.0));
+            return;
+        }
+        if turn < TANGENT {
+            self.emit(&prev, trim, prev.len, None);
+            self.pending = Some((next, 0.0));
+            return;
+        }
+        let tol = match prev.corner {
+            Corner::Blend { tolerance, .. } => tolerance.unwrap_or(self.default_tolerance),
+            Corner::ExactStop => 0.0,
+        };
+        let lines = prev.kind == SegmentKind::Line && next.kind == SegmentKind::Line;
+        if !lines || tol <= 0.0 {
+            self.emit(&prev, trim, prev.len, Some(0.0));
+            self.pending = Some((next, 0.0));
+            return;
+        }
+        // Blend size: midpoint deviation 3d/16·|u₂ − u₁| ≤ ε in position and in orientation
+        // (geom.rs), and d ≤ half of either line.
+        let du = u2 - u1;
+        let dp = du.fixed_rows::<3>(0).norm();
+        let da = du.fixed_rows::<3>(3).norm();
+        let mut d = (prev.len * 0.5).min(next.len * 0.5);
+        if dp > 0.0 {
+            d = d.min(16.0 * tol / (3.0 * dp));
+        }
+        if da > 0.0 {
+            d = d.min(16.0 * self.orientation_tolerance / (3.0 * da));
+        }
+        if d <= 1e-9 {
+            self.emit(&prev, trim, prev.len, Some(0.0));
+            self.pending = Some((next, 0.0));
+            return;
+        }
+        self.emit(&prev, trim, prev.len - d, None);
+        let c = prev.end;
+        let p = [
+            c - u1 * d,
+            c - u1 * (0.5 * d),
+            c,
+            c + u2 * (0.5 * d),
+            c + u2 * d,
+        ];
+        let blend = Prim {
+            shape: Shape::Bezier {
+                p,
+                inv_len: 1.0 / (2.0 * d),
+            },
+            kind: SegmentKind::Blend,
+            len: 2.0 * d,
+            end: p[4],
+            feed: prev.feed.min(next.feed),
+            ang_feed: prev.ang_feed.min(next.ang_feed),
+            rapid: false,
+            corner: prev.corner,
+            line: next.line,
+            moves: (prev.moves.1, next.moves.0),
+            dwell: None,
+        };
+        self.emit(&blend, 0.0, blend.len, None);
+        self.pending = Some((next, d));
+    }
+
+    fn stop_pending(&mut self, dwell: f64) {
+        if let Some((prev, trim)) = self.pending.take() {
+            self.emit(&prev, trim, prev.len, Some(dwell));
+        } else if dwell > 0.0 {
+            // A dwell with nothing pending: stand at the end of the last segment.
+            if let Some(last) = self.out.back_mut() {
+                last.stop = Some(last.stop.unwrap_or(0.0) + dwell);
+            } else {
+                let p = self.cur;
+                self.out.push_back(Segment {
+                    shape: Shape::Line {
+                        c0: p,
+                        d: V6::zeros(),
+                    },
+                    kind: SegmentKind::Line,
+                    len: 0.0,
+                    s0: self.s,
+                    feed: self.max_feed,
+                    ang_feed: f64::INFINITY,
+                    stop: Some(dwell),
+                    line: 0,
+                    moves: (
+                        self.next_idx.saturating_sub(1),
+                        self.next_idx.saturating_sub(1),
+                    ),
+                    rapid: false,
+                });
+            }
+        }
+    }
+
+    /// Emits σ ∈ [from, to] of `p` as a segment.
+    fn emit(&mut self, p: &Prim, from: f64, to: f64, stop: Option<f64>) {
+        let len = (to - from).max(0.0);
+        let shape = match p.shape {
+            Shape::Line { c0, d } => Shape::Line {
+                c0: c0 + d * from,
+                d,
+            },
+            Shape::Helix { .. } | Shape::Bezier { .. } => p.shape, // never trimmed
+        };
+        let stop = match (stop, p.dwell) {
+            (Some(a), Some(b)) => Some(a + b),
+            (a, b) => a.or(b),
+        };
+        self.out.push_back(Segment {
+            shape,
+            kind: p.kind,
+            len,
+            s0: self.s,
+            feed: p.feed,
+            ang_feed: p.ang_feed,
+            stop,
+            line: p.line,
+            moves: p.moves,
+            rapid: p.rapid,
+        });
+        self.s += len;
+    }
+}
+
+fn mergeable(m: &Move) -> bool {
+    matches!(m.kind, MoveKind::Line { .. })
+        && matches!(m.feed, Feed::PerMinute(_))
+        && matches!(m.corner, Corner::Blend { merge, .. } if merge > 0.0)
+}
+
+/// Angle between two 6-D directions.
+fn angle(a: &V6, b: &V6) -> f64 {
+    let (na, nb) = (a.norm(), b.norm());
+    if na == 0.0 || nb == 0.0 {
+        return std::f64::consts::PI;
+    }
+    let c = a.dot(b) / (na * nb);
+    let s = (a / na - b / nb).norm();
+    // 2·asin(|â − b̂|/2) is accurate near 0, where acos is not.
+    if c > 0.0 {
+        2.0 * (0.5 * s).min(1.0).asin()
+    } else {
+        std::f64::consts::PI - 2.0 * (0.5 * (a / na + b / nb).norm()).min(1.0).asin()
+    }
+}
+
+/// The programmed (unblended, unmerged) geometry of a move from `start`, for `verify`:
+/// its shape, σ-length and end. `None` for dwells and invalid moves.
+pub(crate) fn programmed(m: &Move, start: &V6) -> Option<(Shape, f64, V6)> {
+    if matches!(m.kind, MoveKind::Dwell { .. }) {
+        return None;
+    }
+    let p = resolve(m, start, 0, f64::INFINITY).ok()?;
+    Some((p.shape, p.len, p.end))
+}

@@ -1,0 +1,791 @@
+//! The streaming planner: moves in, knots out, through a bounded look-ahead window.
+//!
+//! Owns the pipeline path builder → grid → TOPP-RA envelope → filtered profile → knots, and
+//! the repair loop that keeps the filtered profile inside every limit: each knot's joint and
+//! Cartesian velocity, acceleration and (finite-difference) jerk are checked where they are
+//! produced; a violation lowers the envelope over the stretch of raw profile the filter averaged
+//! (s_r(t−T)…s_r(t)) and the window is planned again. A window is planned once `lookahead` mm
+//! (or `max_window_points`) are queued; it ends in a stop (so it is always feasible) and its
+//! first half is committed, so memory is bounded by the window, not the program. In the same
+//! windows, on the same grid, it computes the bound T*₂ (no jerk, exact limits) and the
+//! Cartesian-only plan whose global derate gives the baseline (`Stats`).
+//! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
+
+use std::collections::VecDeque;
+
+use kinematics::{IkError, Joints, Kinematics, Pose, Tool, Vec3, Violation};
+
+use crate::error::PlanError;
+use crate::geom::{self, Jet};
+use crate::limits::{Config, Limits};
+use crate::moves::Move;
+use crate::output::Knot;
+use crate::path::{PathBuilder, Segment, SegmentKind};
+use crate::profile::{Raw, State};
+use crate::topp::{CART, GridPoint, Topp, Variant, erode, interval_time};
+
+/// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed.
+const GEOMETRIC_JERK_SHARE: f64 = 0.3;
+/// Smallest repair cap on ṡ² ((mm/s)²): a repaired point is never frozen.
+const REPAIR_FLOOR: f64 = 1e-6;
+
+/// Finest grid step near segment ends (mm): dips of the envelope sit at corners, and holding
+/// them for T (`topp::erode`) needs points within ṡ·T of the corner.
+const FINE_STEP: f64 = 0.01;
+
+/// σ of the grid points of a segment after its start: `n` equal intervals, the first and last
+/// halved repeatedly down to `FINE_STEP` (lines and arcs; blends are already fine).
+fn grid_positions(len: f64, n: usize, kind: SegmentKind) -> Vec<f64> {
+    let h = len / n as f64;
+    let mut out = Vec::with_capacity(n + 16);
+    let levels = if kind == SegmentKind::Blend {
+        0
+    } else {
+        ((h / FINE_STEP).log2().floor().max(0.0) as usize).min(6)
+    };
+    for k in (1..=levels).rev() {
+        out.push(h / f64::powi(2.0, k as i32));
+    }
+    for i in 1..n {
+        out.push(h * i as f64);
+    }
+    for k in 1..=levels {
+        out.push(len - h / f64::powi(2.0, k as i32));
+    }
+    out.push(len);
+    out
+}
+
+/// Figures of one run, accumulated while streaming.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Stats {
+    /// Moves pushed.
+    pub blocks: u64,
+    /// Path segments (after merging and blending).
+    pub segments: u64,
+    /// Grid points.
+    pub grid_points: u64,
+    /// Knots emitted.
+    pub knots: u64,
+    /// Windows planned.
+    pub windows: u64,
+    /// Repair rounds.
+    pub repairs: u64,
+    /// Knots still over a limit after `max_repairs` rounds (0 on every test program).
+    pub unrepaired: u64,
+    /// Duration of the plan (s).
+    pub duration_s: f64,
+    /// T*₂: time-optimal duration under the same velocity and acceleration limits, no jerk.
+    pub bound_s: f64,
+    /// Duration of the Cartesian-only plan (feed, axis and angular limits), before derating.
+    pub cartesian_s: f64,
+    /// Programmed dwell time (s), part of every duration above.
+    pub dwell_s: f64,
+    /// Largest joint speed / limit of the Cartesian-only plan (on the grid).
+    pub cartesian_joint_velocity_ratio: f64,
+    /// Largest joint acceleration / limit of the Cartesian-only plan (on the grid).
+    pub cartesian_joint_accel_ratio: f64,
+}
+
+impl Stats {
+    /// The global feed factor k ≤ 1 that makes the Cartesian-only plan respect every joint
+    /// limit: speeds scale with k and accelerations with k² (TOPP-RA's constraints are
+    /// homogeneous in (ṡ², s̈), so the plan under (k·F, k²·A) is the plan under (F, A) slowed
+    /// by k).
+    pub fn derate(&self) -> f64 {
+        let kv = 1.0 / self.cartesian_joint_velocity_ratio.max(1e-300);
+        let ka = 1.0 / self.cartesian_joint_accel_ratio.max(1e-300).sqrt();
+        kv.min(ka).min(1.0)
+    }
+    /// The derated Cartesian baseline's duration (s).
+    pub fn derated_cartesian_s(&self) -> f64 {
+        (self.cartesian_s - self.dwell_s) / self.derate() + self.dwell_s
+    }
+    /// bound / duration.
+    pub fn efficiency(&self) -> f64 {
+        if self.duration_s > 0.0 {
+            self.bound_s / self.duration_s
+        } else {
+            1.0
+        }
+    }
+}
+
+/// Joint path derivatives kept beside each grid point for the baseline's ratios.
+#[derive(Debug, Clone, Copy)]
+struct PointExtra {
+    q1: Joints,
+    q2: Joints,
+    p2: Vec3,
+}
+
+/// A limit the filtered profile broke: at knot time `t` by `ratio`; `at`: a speed cap (s, x)
+/// of a grid point it crossed too fast.
+#[derive(Debug, Clone, Copy)]
+struct Bad {
+    t: f64,
+    ratio: f64,
+    at: Option<(f64, f64)>,
+}
+
+/// The previous knot's accelerations, for the jerk check.
+#[derive(Debug, Clone, Copy)]
+struct Prev {
+    t: f64,
+    s: f64,
+    qdd: Joints,
+    pdd: Vec3,
+}
+
+/// The streaming planner.
+pub struct Planner<'k> {
+    kin: &'k dyn Kinematics,
+    tool: Tool,
+    lim: Limits,
+    cfg: Config,
+    path: PathBuilder,
+    segs: VecDeque<Segment>,
+    /// History (points the filtered motion has not passed yet) then the window from `w0`.
+    grid: Vec<GridPoint>,
+    extra: Vec<PointExtra>,
+    w0: usize,
+    topp: Topp,
+    aux: Topp,
+    x0: f64,
+    x0_bound: f64,
+    x0_cart: f64,
+    raw: Raw,
+    next_knot: u64,
+    prev: Option<Prev>,
+    pending: Vec<(Knot, Joints, Vec3)>,
+    out: VecDeque<Knot>,
+    finished: bool,
+    last_check: f64,
+    stats: Stats,
+}
+
+impl<'k> Planner<'k> {
+    /// A planner for machine `kin` with `tool`, starting at rest at TCP pose `start`.
+    pub fn new(
+        kin: &'k dyn Kinematics,
+        tool: Tool,
+        start: Pose,
+        lim: Limits,
+        cfg: Config,
+    ) -> Result<Planner<'k>, PlanError> {
+        if !lim.is_valid() {
+            return Err(PlanError::BadLimits);
+        }
+        Ok(Planner {
+            kin,
+            tool,
+            lim,
+            cfg,
+            path: PathBuilder::new(
+                &start,
+                lim.max_feed,
+                lim.default_tolerance,
+                cfg.orientation_tolerance,
+            ),
+            segs: VecDeque::new(),
+            grid: Vec::new(),
+            extra: Vec::new(),
+            w0: 0,
+            topp: Topp::default(),
+            aux: Topp::default(),
+            x0: 0.0,
+            x0_bound: 0.0,
+            x0_cart: 0.0,
+            raw: Raw::new(lim.fir_window()),
+            next_knot: 0,
+            prev: None,
+            pending: Vec::new(),
+            out: VecDeque::new(),
+            finished: false,
+            last_check: f64::NEG_INFINITY,
+            stats: Stats::default(),
+        })
+    }
+
+    /// Queues one move; plans whatever windows became ready.
+    pub fn push(&mut self, m: &Move) -> Result<(), PlanError> {
+        if self.finished {
+            return Err(PlanError::Finished { line: m.line });
+        }
+        self.stats.blocks += 1;
+        self.path.push(m)?;
+        self.drain_path()
+    }
+
+    /// Ends the program: plans the rest, to a stop.
+    pub fn finish(&mut self) -> Result<(), PlanError> {
+        if self.finished {
+            return Ok(());
+        }
+        self.finished = true;
+        self.path.finish()?;
+        self.drain_path()?;
+        while self.grid.len() >= self.w0 + 2 && self.window_ready() {
+            self.plan_window(false)?;
+        }
+        self.plan_window(true)
+    }
+
+    /// The next knot, if one is ready.
+    pub fn pop(&mut self) -> Option<Knot> {
+        self.out.pop_front()
+    }
+
+    /// Knots ready now.
+    pub fn ready(&self) -> usize {
+        self.out.len()
+    }
+
+    /// Figures so far (complete after `finish`).
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    /// The limits in use.
+    pub fn limits(&self) -> &Limits {
+        &self.lim
+    }
+
+    /// The method parameters in use.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    fn window_ready(&self) -> bool {
+        match (self.grid.get(self.w0), self.grid.last()) {
+            (Some(a), Some(b)) => {
+                b.s - a.s >= self.cfg.lookahead || self.grid.len() >= self.cfg.max_window_points
+            }
+            _ => false,
+        }
+    }
+
+    fn drain_path(&mut self) -> Result<(), PlanError> {
+        while let Some(seg) = self.path.out.pop_front() {
+            self.stats.segments += 1;
+            self.add_segment(seg)?;
+        }
+        Ok(())
+    }
+
+    /// The constraints of the path at s on `seg`.
+    fn point(&mut self, seg: &Segment, s: f64) -> Result<(GridPoint, PointExtra, Jet), PlanError> {
+        let jet = seg.eval(s);
+        let (pp, d1, d2) = geom::platform(&jet, self.tool.length);
+        let pd = self
+            .kin
+            .path_derivatives(&pp, &d1, &d2)
+            .map_err(|e| self.ik_error(seg, s, &jet, e))?;
+        if s - self.last_check >= self.cfg.check_step || seg.stop.is_some() && s >= seg.s1() {
+            self.last_check = s;
+            self.check(seg, s, &jet, &pp)?;
+        }
+        let l = &self.lim;
+        let mut a = [0.0; crate::topp::ROWS];
+        let mut b = [0.0; crate::topp::ROWS];
+        let mut x_joint = f64::INFINITY;
+        for j in 0..6 {
+            a[j] = pd.dq[j] / l.joint_accel[j];
+            b[j] = pd.ddq[j] / l.joint_accel[j];
+            let q1 = pd.dq[j].abs();
+            if q1 > 0.0 {
+                x_joint = x_joint.min((l.joint_velocity[j] / q1).powi(2));
+            }
+        }
+        let mut x_cart = f64::INFINITY;
+        let mut x_jerk = f64::INFINITY;
+        for k in 0..3 {
+            a[CART + k] = jet.d1[k] / l.cart_accel;
+            b[CART + k] = jet.d2[k] / l.cart_accel;
+            a[CART + 3 + k] = jet.d1[3 + k] / l.angular_accel;
+            b[CART + 3 + k] = jet.d2[3 + k] / l.angular_accel;
+            let w = jet.d1[3 + k].abs();
+            if w > 0.0 {
+                x_cart = x_cart.min((l.angular_velocity / w).powi(2));
+            }
+            // Geometric jerk p‴·ṡ³ ≤ share·J (the filter bounds the p′·s⃛ term).
+            let p3 = jet.d3[k].abs();
+            if p3 > 0.0 {
+                x_jerk = x_jerk.min((GEOMETRIC_JERK_SHARE * l.cart_jerk / p3).powf(2.0 / 3.0));
+            }
+        }
+        let p1 = jet.d1.fixed_rows::<3>(0).norm();
+        if p1 > 0.0 {
+            x_cart = x_cart.min((seg.feed / p1).powi(2));
+        }
+        let w1 = jet.d1.fixed_rows::<3>(3).norm();
+        if w1 > 0.0 && seg.ang_feed.is_finite() {
+            x_cart = x_cart.min((seg.ang_feed / w1).powi(2));
+        }
+        let gp = GridPoint {
+            s,
+            a,
+            b,
+            x_cart,
+            x_joint,
+            x_jerk,
+            x_repair: f64::INFINITY,
+            x_erode: f64::INFINITY,
+            stop: false,
+            dwell: 0.0,
+            line: seg.line,
+        };
+        let ex = PointExtra {
+            q1: pd.dq,
+            q2: pd.ddq,
+            p2: jet.d2.fixed_rows::<3>(0).into_owned(),
+        };
+        Ok((gp, ex, jet))
+    }
+
+    fn ik_error(&self, seg: &Segment, s: f64, jet: &Jet, e: IkError) -> PlanError {
+        PlanError::Workspace {
+            line: seg.line,
+            s,
+            pose: geom::pose(&jet.x),
+            violations: vec![Violation::Ik(e)],
+        }
+    }
+
+    fn check(&self, seg: &Segment, s: f64, jet: &Jet, platform: &Pose) -> Result<(), PlanError> {
+        let mut violations = Vec::new();
+        self.kin.check(platform, &mut |v| violations.push(v));
+        if violations.is_empty() {
+            Ok(())
+        } else {
+            Err(PlanError::Workspace {
+                line: seg.line,
+                s,
+                pose: geom::pose(&jet.x),
+                violations,
+            })
+        }
+    }
+
+    fn add_segment(&mut self, seg: Segment) -> Result<(), PlanError> {
+        if seg.len <= 0.0 {
+            // A standstill only (a dwell): add it to the last point.
+            if self.grid.is_empty() {
+                let (mut gp, ex, _) = self.point(&seg, seg.s0)?;
+                gp.stop = true;
+                self.push_point(gp, ex);
+            }
+            if let (Some(last), Some(d)) = (self.grid.last_mut(), seg.stop) {
+                last.stop = true;
+                last.dwell += d;
+            }
+            self.segs.push_back(seg);
+            return Ok(());
+        }
+        self.segs.push_back(seg);
+        let min = if seg.kind == SegmentKind::Blend { 8 } else { 2 };
+        let n = ((seg.len / self.cfg.grid_step).ceil() as usize).max(min);
+        if self.grid.is_empty() {
+            let (mut gp, ex, _) = self.point(&seg, seg.s0)?;
+            gp.stop = true;
+            self.push_point(gp, ex);
+        } else if let Some(last) = self.grid.last()
+            && !last.stop
+        {
+            // A join without a stop: cap the speed so that the step of q″·ṡ² (a curvature
+            // step, e.g. line → tangent arc) is at most J·servo period, a bounded discrete jerk.
+            let (_, ex, _) = self.point(&seg, seg.s0)?;
+            let prev = self.extra[self.extra.len() - 1];
+            let h = self.cfg.servo_period * self.cfg.jerk_margin;
+            let mut cap = f64::INFINITY;
+            for j in 0..6 {
+                let d = (ex.q2[j] - prev.q2[j]).abs();
+                if d > 1e-12 {
+                    cap = cap.min(self.lim.joint_jerk[j] * h / d);
+                }
+            }
+            for k in 0..3 {
+                let d = (ex.p2[k] - prev.p2[k]).abs();
+                if d > 1e-12 {
+                    cap = cap.min(self.lim.cart_jerk * h / d);
+                }
+            }
+            if let Some(last) = self.grid.last_mut() {
+                last.x_jerk = last.x_jerk.min(cap);
+            }
+        }
+        let sigmas = grid_positions(seg.len, n, seg.kind);
+        let m = sigmas.len();
+        for (i, &sigma) in sigmas.iter().enumerate() {
+            let i = i + 1;
+            let n = m;
+            let s = if i == n { seg.s1() } else { seg.s0 + sigma };
+            let (mut gp, ex, _) = self.point(&seg, s)?;
+            if i == n
+                && let Some(d) = seg.stop
+            {
+                gp.stop = true;
+                gp.dwell = d;
+            }
+            // Geometric joint jerk q‴·ṡ³ with q‴ from the exact q″ of neighbouring points of
+            // this segment (a step of q″ at a join is capped above, as a curvature step).
+            if i > 1 {
+                let prev = &self.extra[self.extra.len() - 1];
+                let ds = s - self.grid[self.grid.len() - 1].s;
+                if ds > 0.0 {
+                    let mut cap = f64::INFINITY;
+                    for j in 0..6 {
+                        let q3 = ((ex.q2[j] - prev.q2[j]) / ds).abs();
+                        if q3 > 0.0 {
+                            cap = cap.min(
+                                (GEOMETRIC_JERK_SHARE * self.lim.joint_jerk[j] / q3)
+                                    .powf(2.0 / 3.0),
+                            );
+                        }
+                    }
+                    gp.x_jerk = gp.x_jerk.min(cap);
+                    let n = self.grid.len();
+                    self.grid[n - 1].x_jerk = self.grid[n - 1].x_jerk.min(cap);
+                }
+            }
+            self.push_point(gp, ex);
+            if self.window_ready() {
+                self.plan_window(false)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn push_point(&mut self, gp: GridPoint, ex: PointExtra) {
+        self.stats.grid_points += 1;
+        self.grid.push(gp);
+        self.extra.push(ex);
+    }
+
+    /// Plans the current window and commits its first half (all of it if `last`).
+    fn plan_window(&mut self, last: bool) -> Result<(), PlanError> {
+        let w0 = self.w0;
+        let n = self.grid.len() - w0;
+        if n == 0 {
+            return Ok(());
+        }
+        if n == 1 {
+            if last {
+                self.final_standstill();
+            }
+            return Ok(());
+        }
+        self.stats.windows += 1;
+        let kc = if last {
+            n - 1
+        } else {
+            let win = &self.grid[w0..];
+            let (s0, s1) = (win[0].s, win[n - 1].s);
+            let mid = s0 + 0.5 * (s1 - s0);
+            let by_s = win.partition_point(|p| p.s <= mid).saturating_sub(1);
+            by_s.min(n / 2).clamp(1, n - 1)
+        };
+        if self.stats.windows == 1 && self.grid[w0].dwell > 0.0 {
+            self.raw.push(self.grid[w0].dwell, 0.0, 0.0);
+            self.stats.dwell_s += self.grid[w0].dwell;
+        }
+        let (len0, t_end0, s_end0) = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
+        let (knot0, prev0) = (self.next_knot, self.prev);
+        let variant = Variant::Envelope {
+            v: self.cfg.velocity_margin,
+            a: self.cfg.accel_margin,
+        };
+        let w = self.raw.window;
+        // Envelope, then its dips held for T (topp::erode), then the envelope under those caps.
+        for g in &mut self.grid[w0..] {
+            g.x_erode = f64::INFINITY;
+        }
+        self.topp.solve(&self.grid[w0..], variant, self.x0);
+        erode(&mut self.grid[w0..], &self.topp.x, w);
+        let mut round = 0;
+        let mut bad: Vec<Bad> = Vec::new();
+        let mut commit;
+        let mut knot_commit;
+        let mut prev_commit;
+        loop {
+            self.topp.solve(&self.grid[w0..], variant, self.x0);
+            // Raw profile of the whole window; knots are checked up to T past the commit point
+            // (their filter window reaches back into raw committed now) but only emitted up to it.
+            commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
+            for i in 0..n - 1 {
+                let delta = self.grid[w0 + i + 1].s - self.grid[w0 + i].s;
+                let (xa, xb) = (self.topp.x[i], self.topp.x[i + 1]);
+                let mut dt = interval_time(delta, xa, xb);
+                if !dt.is_finite() {
+                    dt = 2.0 * delta / 1e-3; // unreachable in practice: every cap has a floor
+                }
+                self.raw.push(dt, xa.sqrt(), self.topp.u[i]);
+                let g = &self.grid[w0 + i + 1];
+                if g.stop {
+                    self.raw.push(w + g.dwell, 0.0, 0.0);
+                }
+                if i + 1 == kc {
+                    commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
+                }
+            }
+            let t_commit = commit.1;
+            let t_check = if last {
+                self.raw.t_end
+            } else {
+                (t_commit + w).min(self.raw.t_end)
+            };
+            self.pending.clear();
+            bad.clear();
+            knot_commit = self.next_knot;
+            prev_commit = self.prev;
+            loop {
+                let t = self.next_knot as f64 * self.cfg.knot_period;
+                if t > t_check {
+                    break;
+                }
+                let st = self.raw.filtered(t);
+                let (knot, qdd, pdd, ratio) = self.knot(t, st)?;
+                if ratio > 1.0 + 1e-7 {
+                    bad.push(Bad { t, ratio, at: None });
+                }
+                if let Some(p) = self.prev {
+                    self.check_crossings(p.t, p.s, t, st.s, &mut bad);
+                }
+                self.prev = Some(Prev {
+                    t,
+                    s: st.s,
+                    qdd,
+                    pdd,
+                });
+                self.next_knot += 1;
+                if t <= t_commit {
+                    self.pending.push((knot, qdd, pdd));
+                    knot_commit = self.next_knot;
+                    prev_commit = self.prev;
+                }
+            }
+            if bad.is_empty() || round >= self.cfg.max_repairs {
+                self.stats.unrepaired += bad.len() as u64;
+                break;
+            }
+            round += 1;
+            self.stats.repairs += 1;
+            let win = &mut self.grid[w0..];
+            for b in &bad {
+                match b.at {
+                    // A speed cap the filter overshot: hold the raw profile at that cap for T
+                    // around the point, like `erode`.
+                    Some((s, x)) => {
+                        let r = 0.7 * x.sqrt() * w + self.cfg.grid_step;
+                        let i0 = win.partition_point(|p| p.s < s - r).max(1);
+                        for p in win.iter_mut().take(n).skip(i0) {
+                            if p.s > s + r {
+                                break;
+                            }
+                            p.x_repair = p.x_repair.min(x).max(REPAIR_FLOOR);
+                        }
+                    }
+                    // Anything else: lower the raw profile the filter averaged into this knot.
+                    None => {
+                        let lo = self.raw.raw_s(b.t - w) - self.cfg.grid_step;
+                        let hi = self.raw.raw_s(b.t) + self.cfg.grid_step;
+                        let f = (0.9 / b.ratio).clamp(0.25, 0.85);
+                        let i0 = win.partition_point(|p| p.s < lo).max(1);
+                        for (p, &x) in win.iter_mut().zip(&self.topp.x).take(n).skip(i0) {
+                            if p.s > hi {
+                                break;
+                            }
+                            p.x_repair = p.x_repair.min(x * f).max(REPAIR_FLOOR);
+                        }
+                    }
+                }
+            }
+            self.raw.truncate(len0, t_end0, s_end0);
+            self.next_knot = knot0;
+            self.prev = prev0;
+        }
+        self.raw.truncate(commit.0, commit.1, commit.2);
+        self.next_knot = knot_commit;
+        self.prev = prev_commit;
+        for (k, _, _) in self.pending.drain(..) {
+            self.out.push_back(k);
+            self.stats.knots += 1;
+        }
+        self.x0 = self.topp.x[kc];
+        let dwell: f64 = self.grid[w0 + 1..=w0 + kc].iter().map(|g| g.dwell).sum();
+        self.stats.dwell_s += dwell;
+        // The bound and the Cartesian-only plan, on the same grid and window.
+        self.aux
+            .solve(&self.grid[w0..], Variant::Bound, self.x0_bound);
+        self.stats.bound_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
+        self.x0_bound = self.aux.x[kc];
+        self.aux
+            .solve(&self.grid[w0..], Variant::Cartesian, self.x0_cart);
+        self.stats.cartesian_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
+        self.x0_cart = self.aux.x[kc];
+        for i in 0..=kc {
+            let ex = &self.extra[w0 + i];
+            let x = self.aux.x[i];
+            let us = [
+                if i > 0 { self.aux.u[i - 1] } else { 0.0 },
+                if i < n - 1 { self.aux.u[i] } else { 0.0 },
+            ];
+            for j in 0..6 {
+                let v = ex.q1[j].abs() * x.sqrt() / self.lim.joint_velocity[j];
+                self.stats.cartesian_joint_velocity_ratio =
+                    self.stats.cartesian_joint_velocity_ratio.max(v);
+                for u in us {
+                    let a = (ex.q1[j] * u + ex.q2[j] * x).abs() / self.lim.joint_accel[j];
+                    self.stats.cartesian_joint_accel_ratio =
+                        self.stats.cartesian_joint_accel_ratio.max(a);
+                }
+            }
+        }
+        self.w0 += kc;
+        if last {
+            self.final_standstill();
+        }
+        // Keep the raw history the filter still needs, the grid points and segments the
+        // filtered motion has not passed yet.
+        let t_next = self.next_knot as f64 * self.cfg.knot_period;
+        self.raw.trim(t_next - w - self.cfg.knot_period);
+        let s_keep = self.prev.map_or(0.0, |p| p.s);
+        let j = self
+            .grid
+            .partition_point(|p| p.s < s_keep)
+            .saturating_sub(1)
+            .min(self.w0);
+        self.grid.drain(0..j);
+        self.extra.drain(0..j);
+        self.w0 -= j;
+        while self.segs.len() > 1 && self.segs[0].s1() < s_keep - 1e-9 {
+            self.segs.pop_front();
+        }
+        Ok(())
+    }
+
+    /// Checks the filtered profile where it crosses grid points between two knots (a blend can
+    /// be shorter than a knot period at speed): speed caps and acceleration rows.
+    fn check_crossings(&self, ta: f64, sa: f64, tb: f64, sb: f64, bad: &mut Vec<Bad>) {
+        if sb.is_nan() || sb <= sa {
+            return;
+        }
+        let (mv, ma) = (self.cfg.velocity_margin, self.cfg.accel_margin);
+        let i0 = self.grid.partition_point(|p| p.s <= sa);
+        for g in &self.grid[i0..] {
+            if g.s > sb {
+                break;
+            }
+            let t = ta + (g.s - sa) / (sb - sa) * (tb - ta);
+            let st = self.raw.filtered(t);
+            let x = st.v * st.v;
+            let cap = g.x_cart.min(g.x_joint) * mv * mv;
+            let mut r = if cap > 0.0 {
+                (x / cap).sqrt()
+            } else if x > 0.0 {
+                f64::INFINITY
+            } else {
+                0.0
+            };
+            // The point's own speed limit: its caps and the rows at s̈ = 0.
+            let mut mvc = cap;
+            for k in 0..crate::topp::ROWS {
+                r = r.max((g.a[k] * st.a + g.b[k] * x).abs() / ma);
+                if g.b[k] != 0.0 {
+                    mvc = mvc.min(ma / g.b[k].abs());
+                }
+            }
+            if r > 1.0 + 1e-7 {
+                bad.push(Bad {
+                    t,
+                    ratio: r,
+                    at: Some((g.s, 0.9 * mvc.min(x / (r * r)))),
+                });
+            }
+        }
+    }
+
+    /// The last knot, at the end of the raw profile, where the filtered motion has stopped.
+    fn final_standstill(&mut self) {
+        let t = self.raw.t_end;
+        let last_t = self.out.back().map_or(f64::NEG_INFINITY, |k| k.t);
+        if t > last_t + 1e-9 {
+            let st = self.raw.filtered(t);
+            if let Ok((knot, _, _, _)) = self.knot(t, st) {
+                self.out.push_back(knot);
+                self.stats.knots += 1;
+            }
+        }
+        self.stats.duration_s = self.out.back().map_or(0.0, |k| k.t).max(self.raw.t_end);
+    }
+
+    fn segment_at(&self, s: f64) -> &Segment {
+        let i = self.segs.partition_point(|g| g.s0 <= s).saturating_sub(1);
+        &self.segs[i.min(self.segs.len() - 1)]
+    }
+
+    /// The knot at filtered state `st` and its worst limit ratio (> 1: over a limit).
+    fn knot(&self, t: f64, st: State) -> Result<(Knot, Joints, Vec3, f64), PlanError> {
+        let seg = self.segment_at(st.s);
+        let jet = seg.eval(st.s);
+        let (pp, d1, d2) = geom::platform(&jet, self.tool.length);
+        let pd = self
+            .kin
+            .path_derivatives(&pp, &d1, &d2)
+            .map_err(|e| self.ik_error(seg, st.s, &jet, e))?;
+        let (v, a) = (st.v, st.a);
+        let qd = pd.dq * v;
+        let qdd = pd.dq * a + pd.ddq * (v * v);
+        let p1: Vec3 = jet.d1.fixed_rows::<3>(0).into_owned();
+        let p2: Vec3 = jet.d2.fixed_rows::<3>(0).into_owned();
+        let w1: Vec3 = jet.d1.fixed_rows::<3>(3).into_owned();
+        let w2: Vec3 = jet.d2.fixed_rows::<3>(3).into_owned();
+        let pdd = p1 * a + p2 * (v * v);
+        let wd = w1 * v;
+        let wdd = w1 * a + w2 * (v * v);
+        let feed = p1.norm() * v;
+        let l = &self.lim;
+        let (mv, ma, mj) = (
+            self.cfg.velocity_margin,
+            self.cfg.accel_margin,
+            self.cfg.jerk_margin,
+        );
+        let mut r: f64 = feed / seg.feed / mv;
+        if seg.ang_feed.is_finite() {
+            r = r.max(wd.norm() / seg.ang_feed / mv);
+        }
+        for k in 0..3 {
+            r = r.max(wd[k].abs() / l.angular_velocity / mv);
+            r = r.max(pdd[k].abs() / l.cart_accel / ma);
+            r = r.max(wdd[k].abs() / l.angular_accel / ma);
+        }
+        for j in 0..6 {
+            r = r.max(qd[j].abs() / l.joint_velocity[j] / mv);
+            r = r.max(qdd[j].abs() / l.joint_accel[j] / ma);
+        }
+        if let Some(p) = &self.prev {
+            let dt = t - p.t;
+            if dt > 0.0 {
+                for j in 0..6 {
+                    r = r.max((qdd[j] - p.qdd[j]).abs() / dt / l.joint_jerk[j] / mj);
+                }
+                for k in 0..3 {
+                    r = r.max((pdd[k] - p.pdd[k]).abs() / dt / l.cart_jerk / mj);
+                }
+            }
+        }
+        let knot = Knot {
+            t,
+            q: pd.q,
+            qd,
+            tcp: geom::pose(&jet.x),
+            s: st.s,
+            sd: v,
+            feed,
+            feed_limit: seg.feed,
+            line: seg.line,
+            moves: seg.moves,
+        };
+        Ok((knot, qdd, pdd, r))
+    }
+}

@@ -1,0 +1,210 @@
+//! The jerk-limited profile: a moving average in time of the envelope's profile.
+//!
+//! Owns the raw profile s_r(t) (constant s̈ on each grid interval of the TOPP-RA solution, plus
+//! a standstill of T at every stop) and its filtered version
+//!
+//!   s(t) = (1/T)·∫_{t−T}^{t} s_r(τ) dτ,  ṡ = (s_r(t) − s_r(t−T))/T,  s̈ = (ṡ_r(t) − ṡ_r(t−T))/T,
+//!
+//! so s⃛ = (s̈_r(t) − s̈_r(t−T))/T is bounded by the spread of s̈_r over T: with T = 2·A/J a
+//! full swing −A…+A gives exactly J (FIR kinematic smoothing, Tajima & Sencer, IJMTM 2016;
+//! Biagiotti & Melchiorri, "FIR filters for online trajectory planning with time- and
+//! frequency-domain specifications", Control Eng. Practice 2012). The filtered s is a
+//! reparameterisation of the same path, so the path is never left; a standstill of T in s_r at
+//! every stop makes s reach the stop exactly with ṡ = 0. Averaging can lift ṡ above a dip of
+//! the envelope; `planner.rs` checks the filtered profile and lowers the envelope there.
+//!
+//! Integrals are kept relative to a base (t_b, s_b) that moves with the window, so values stay
+//! small and the filtered s keeps ~1e-12 mm precision on long programs.
+
+use std::collections::VecDeque;
+
+/// One piece of s_r: s = s0 + v0·τ + a·τ²/2 for τ ∈ [0, dt).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Piece {
+    pub t0: f64,
+    pub dt: f64,
+    pub s0: f64,
+    pub v0: f64,
+    pub a: f64,
+    /// ∫_{t_b}^{t0} (s_r − s_b) dτ.
+    pub i0: f64,
+}
+
+/// The raw profile history and the filter.
+#[derive(Debug)]
+pub(crate) struct Raw {
+    pub pieces: VecDeque<Piece>,
+    /// Filter window T (s).
+    pub window: f64,
+    t_b: f64,
+    s_b: f64,
+    /// End of the last piece.
+    pub t_end: f64,
+    pub s_end: f64,
+}
+
+/// Filtered state at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct State {
+    pub s: f64,
+    pub v: f64,
+    pub a: f64,
+}
+
+impl Raw {
+    pub fn new(window: f64) -> Raw {
+        Raw {
+            pieces: VecDeque::new(),
+            window,
+            t_b: 0.0,
+            s_b: 0.0,
+            t_end: 0.0,
+            s_end: 0.0,
+        }
+    }
+
+    /// Appends a piece starting at the current end.
+    pub fn push(&mut self, dt: f64, v0: f64, a: f64) {
+        if dt.is_nan() || dt <= 0.0 {
+            return;
+        }
+        let i0 = match self.pieces.back() {
+            Some(p) => p.i0 + self.integral_in(p, p.dt),
+            None => (self.s_end - self.s_b) * (self.t_end - self.t_b),
+        };
+        let p = Piece {
+            t0: self.t_end,
+            dt,
+            s0: self.s_end,
+            v0,
+            a,
+            i0,
+        };
+        self.t_end += dt;
+        self.s_end = p.s0 + v0 * dt + 0.5 * a * dt * dt;
+        self.pieces.push_back(p);
+    }
+
+    /// ∫_0^τ (s_r − s_b) over piece `p`.
+    #[inline]
+    fn integral_in(&self, p: &Piece, tau: f64) -> f64 {
+        (p.s0 - self.s_b) * tau + p.v0 * tau * tau / 2.0 + p.a * tau * tau * tau / 6.0
+    }
+
+    /// Index of the piece containing t (clamped to the history).
+    #[inline]
+    fn find(&self, t: f64) -> Option<usize> {
+        if self.pieces.is_empty() {
+            return None;
+        }
+        let i = self.pieces.partition_point(|p| p.t0 <= t);
+        Some(i.saturating_sub(1))
+    }
+
+    /// (s_r, ṡ_r, s̈_r, ∫(s_r − s_b)) at t. Before the history the machine rests at its start;
+    /// after it, at its end.
+    fn raw(&self, t: f64) -> (f64, f64, f64, f64) {
+        let Some(i) = self.find(t) else {
+            return (
+                self.s_end,
+                0.0,
+                0.0,
+                (self.s_end - self.s_b) * (t - self.t_b),
+            );
+        };
+        let p = &self.pieces[i];
+        if t < p.t0 {
+            return (p.s0, 0.0, 0.0, (p.s0 - self.s_b) * (t - self.t_b));
+        }
+        let tau = t - p.t0;
+        if tau >= p.dt {
+            let s = p.s0 + p.v0 * p.dt + 0.5 * p.a * p.dt * p.dt;
+            let int = p.i0 + self.integral_in(p, p.dt) + (s - self.s_b) * (tau - p.dt);
+            return (s, 0.0, 0.0, int);
+        }
+        (
+            p.s0 + p.v0 * tau + 0.5 * p.a * tau * tau,
+            p.v0 + p.a * tau,
+            p.a,
+            p.i0 + self.integral_in(p, tau),
+        )
+    }
+
+    /// The raw position at t.
+    pub fn raw_s(&self, t: f64) -> f64 {
+        self.raw(t).0
+    }
+
+    /// The filtered state at t (needs the history back to t − T).
+    pub fn filtered(&self, t: f64) -> State {
+        let w = self.window;
+        let (s1, v1, _, i1) = self.raw(t);
+        let (s0, v0, _, i0) = self.raw(t - w);
+        State {
+            s: self.s_b + (i1 - i0) / w,
+            v: (s1 - s0) / w,
+            a: (v1 - v0) / w,
+        }
+    }
+
+    /// Drops pieces ending before `t` and moves the base to the first kept piece.
+    pub fn trim(&mut self, t: f64) {
+        while self.pieces.len() > 1 && self.pieces[0].t0 + self.pieces[0].dt < t {
+            self.pieces.pop_front();
+        }
+        let Some(first) = self.pieces.front().copied() else {
+            return;
+        };
+        // I_new(τ) = I_old(τ) − I_old(t_b′) − (s_b′ − s_b)·(τ − t_b′).
+        let (t_nb, s_nb, base_i) = (first.t0, first.s0, first.i0);
+        let ds = s_nb - self.s_b;
+        for p in &mut self.pieces {
+            p.i0 = p.i0 - base_i - ds * (p.t0 - t_nb);
+        }
+        self.t_b = t_nb;
+        self.s_b = s_nb;
+    }
+
+    /// Removes pieces appended after `len` pieces were present (undo of a tentative window).
+    pub fn truncate(&mut self, len: usize, t_end: f64, s_end: f64) {
+        self.pieces.truncate(len);
+        self.t_end = t_end;
+        self.s_end = s_end;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn filter_of_a_constant_speed_is_exact_and_of_a_stop_is_a_stop() {
+        let mut r = Raw::new(0.1);
+        r.push(1.0, 10.0, 0.0); // 10 mm at 10 mm/s, from rest (a speed step)
+        r.push(0.1, 0.0, 0.0); // the standstill of T at the stop
+        let mid = r.filtered(0.5);
+        assert!((mid.v - 10.0).abs() < 1e-12 && mid.a.abs() < 1e-12);
+        assert!((mid.s - (0.5 * 10.0 - 0.5 * 10.0 * 0.1)).abs() < 1e-12);
+        let end = r.filtered(1.1);
+        assert!((end.s - 10.0).abs() < 1e-12 && end.v.abs() < 1e-12);
+        // The speed step becomes a ramp of T: bounded acceleration 10/T.
+        assert!((r.filtered(0.05).a - 100.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rebasing_does_not_change_the_filtered_state() {
+        let mut r = Raw::new(0.12);
+        for i in 0..200 {
+            r.push(0.01, 100.0 + i as f64, 100.0);
+        }
+        let before: Vec<State> = (0..50).map(|k| r.filtered(1.0 + 0.01 * k as f64)).collect();
+        r.trim(0.8);
+        let after: Vec<State> = (0..50).map(|k| r.filtered(1.0 + 0.01 * k as f64)).collect();
+        for (a, b) in before.iter().zip(&after) {
+            assert!(
+                (a.s - b.s).abs() < 1e-9 && (a.v - b.v).abs() < 1e-9,
+                "{a:?} {b:?}"
+            );
+        }
+    }
+}

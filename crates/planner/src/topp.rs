@@ -1,0 +1,371 @@
+//! Time-optimal parameterisation on a path grid by reachability analysis (TOPP-RA).
+//!
+//! Owns the grid point (the constraints of one s: first-order caps on x = ṡ² and second-order
+//! rows |a·u + b·x| ≤ 1 with u = s̈, already divided by their limits) and the two passes of
+//! Pham & Pham, "A New Approach to Time-Optimal Path Parameterization Based on Reachability
+//! Analysis", IEEE T-RO 34(3), 2018: backward controllable sets K_i, then a greedy forward pass.
+//! Constraints use the paper's *interpolation* scheme: on [s_i, s_i+1] one u holds, and the
+//! rows of both ends are imposed (the end with x_i+1 = x_i + 2Δ·u).
+//!
+//! With box constraints each step's 2-variable LP is solved without an LP solver
+//! (notes-planning.md §3.3): for fixed x the feasible u form [max lower lines, min upper lines];
+//! g(x) = u_hi(x) − u_lo(x) is concave and piecewise linear, and K_i's upper end is its largest
+//! root in [0, x_max], found by Newton steps from x_max on the active pieces (monotone, finite).
+//! (0, 0) is always feasible, so K_i's lower end is 0. Tests: `tests/topp.rs` and below.
+
+/// Number of second-order rows: 6 joints, X Y Z, A B C.
+pub(crate) const ROWS: usize = 12;
+/// First Cartesian row.
+pub(crate) const CART: usize = 6;
+
+/// The constraints at one grid point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GridPoint {
+    /// Global path parameter.
+    pub s: f64,
+    /// |a·u + b·x| ≤ 1 per row (row limit folded in).
+    pub a: [f64; ROWS],
+    pub b: [f64; ROWS],
+    /// Feed and angular caps on x.
+    pub x_cart: f64,
+    /// Joint velocity cap on x.
+    pub x_joint: f64,
+    /// Jerk-derived caps on x (geometric jerk, curvature steps).
+    pub x_jerk: f64,
+    /// Caps added by the profile repair.
+    pub x_repair: f64,
+    /// Caps from the dip erosion of this window (already include the margin).
+    pub x_erode: f64,
+    /// A stop here (x = 0), then a dwell of `dwell` s.
+    pub stop: bool,
+    pub dwell: f64,
+    /// Index of the grid point's source line (for errors/reports).
+    pub line: u32,
+}
+
+/// Which limits a pass uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Variant {
+    /// The planner's envelope: every limit scaled by the margins, all caps.
+    Envelope { v: f64, a: f64 },
+    /// T*₂: every velocity and acceleration limit exactly, no jerk caps.
+    Bound,
+    /// Cartesian limits only (feed, axis accelerations, angles), no joint rows.
+    Cartesian,
+}
+
+impl Variant {
+    fn xmax(&self, p: &GridPoint) -> f64 {
+        if p.stop {
+            return 0.0;
+        }
+        match *self {
+            Variant::Envelope { v, .. } => {
+                (p.x_cart.min(p.x_joint).min(p.x_jerk).min(p.x_repair) * (v * v)).min(p.x_erode)
+            }
+            Variant::Bound => p.x_cart.min(p.x_joint),
+            Variant::Cartesian => p.x_cart,
+        }
+    }
+    fn rows(&self) -> (usize, f64) {
+        match *self {
+            Variant::Envelope { a, .. } => (0, a),
+            Variant::Bound => (0, 1.0),
+            Variant::Cartesian => (CART, 1.0),
+        }
+    }
+}
+
+/// One-sided constraint α·u + β·x ≤ γ.
+#[derive(Debug, Clone, Copy)]
+struct Half {
+    al: f64,
+    be: f64,
+    ga: f64,
+}
+
+/// The constraint set of interval i in (u, x_i), written into `buf`; returns the x-only
+/// upper bound from rows with α = 0.
+fn interval(p: &GridPoint, q: &GridPoint, delta: f64, first: usize, c: f64, buf: &mut Vec<Half>) {
+    buf.clear();
+    for k in first..ROWS {
+        // At s_i: a·u + b·x.
+        let (al, be) = (p.a[k], p.b[k]);
+        buf.push(Half { al, be, ga: c });
+        buf.push(Half {
+            al: -al,
+            be: -be,
+            ga: c,
+        });
+        // At s_i+1: a′·u + b′·(x + 2Δu).
+        let (al, be) = (q.a[k] + 2.0 * delta * q.b[k], q.b[k]);
+        buf.push(Half { al, be, ga: c });
+        buf.push(Half {
+            al: -al,
+            be: -be,
+            ga: c,
+        });
+    }
+}
+
+/// u range at x: (lower, upper, index of active lower, index of active upper).
+#[inline]
+fn u_range(h: &[Half], x: f64) -> (f64, f64, usize, usize, f64) {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    let (mut il, mut ih) = (usize::MAX, usize::MAX);
+    let mut xcap = f64::INFINITY;
+    for (i, c) in h.iter().enumerate() {
+        if c.al > 1e-300 {
+            let u = (c.ga - c.be * x) / c.al;
+            if u < hi {
+                hi = u;
+                ih = i;
+            }
+        } else if c.al < -1e-300 {
+            let u = (c.ga - c.be * x) / c.al;
+            if u > lo {
+                lo = u;
+                il = i;
+            }
+        } else if c.be > 0.0 {
+            xcap = xcap.min(c.ga / c.be);
+        }
+    }
+    (lo, hi, il, ih, xcap)
+}
+
+/// Largest x ∈ [0, x_max] with a feasible u (the upper end of K_i).
+fn max_x(h: &[Half], x_max: f64) -> f64 {
+    let (_, _, _, _, xcap) = u_range(h, 0.0);
+    let mut x = x_max.min(xcap).max(0.0);
+    for _ in 0..64 {
+        let (lo, hi, il, ih, _) = u_range(h, x);
+        let g = hi - lo;
+        if g >= -1e-12 * (1.0 + hi.abs().max(lo.abs())) {
+            return x;
+        }
+        // g ≤ the linear piece through the active pair, whose root bounds K's end from above.
+        let slope_hi = if ih == usize::MAX {
+            0.0
+        } else {
+            -h[ih].be / h[ih].al
+        };
+        let slope_lo = if il == usize::MAX {
+            0.0
+        } else {
+            -h[il].be / h[il].al
+        };
+        let slope = slope_hi - slope_lo;
+        if slope >= 0.0 {
+            return 0.0;
+        }
+        let nx = x - g / slope;
+        if nx.is_nan() || nx >= x || nx <= 0.0 {
+            return nx.clamp(0.0, x);
+        }
+        x = nx;
+    }
+    x
+}
+
+/// Reusable buffers of the passes.
+#[derive(Debug, Default)]
+pub(crate) struct Topp {
+    half: Vec<Half>,
+    /// Upper ends of the controllable sets.
+    pub hi: Vec<f64>,
+    /// The profile x_i = ṡ_i².
+    pub x: Vec<f64>,
+    /// s̈ on each interval.
+    pub u: Vec<f64>,
+}
+
+impl Topp {
+    /// Plans x over `grid` from x_0 = `x0` to a stop at the last point.
+    pub fn solve(&mut self, grid: &[GridPoint], variant: Variant, x0: f64) {
+        let n = grid.len();
+        self.hi.clear();
+        self.hi.resize(n, 0.0);
+        self.x.clear();
+        self.x.resize(n, 0.0);
+        self.u.clear();
+        self.u.resize(n.saturating_sub(1), 0.0);
+        if n == 0 {
+            return;
+        }
+        let (first, c) = variant.rows();
+        // Backward pass: K_{n−1} = {0}; K_i from K_{i+1}.
+        for i in (0..n - 1).rev() {
+            let (p, q) = (&grid[i], &grid[i + 1]);
+            let delta = q.s - p.s;
+            let xm = variant.xmax(p);
+            if xm <= 0.0 || delta <= 0.0 {
+                self.hi[i] = if delta <= 0.0 {
+                    self.hi[i + 1].min(xm)
+                } else {
+                    0.0
+                };
+                continue;
+            }
+            interval(p, q, delta, first, c, &mut self.half);
+            let h1 = self.hi[i + 1];
+            // 0 ≤ x + 2Δu ≤ K_{i+1}.hi
+            self.half.push(Half {
+                al: 2.0 * delta,
+                be: 1.0,
+                ga: h1,
+            });
+            self.half.push(Half {
+                al: -2.0 * delta,
+                be: -1.0,
+                ga: 0.0,
+            });
+            self.hi[i] = max_x(&self.half, xm);
+        }
+        // Forward pass: the largest u keeping x_{i+1} controllable.
+        self.x[0] = x0.clamp(0.0, self.hi[0]);
+        for i in 0..n - 1 {
+            let (p, q) = (&grid[i], &grid[i + 1]);
+            let delta = q.s - p.s;
+            let xi = self.x[i];
+            if delta <= 0.0 {
+                self.x[i + 1] = xi.min(self.hi[i + 1]);
+                continue;
+            }
+            interval(p, q, delta, first, c, &mut self.half);
+            let h1 = self.hi[i + 1];
+            self.half.push(Half {
+                al: 2.0 * delta,
+                be: 1.0,
+                ga: h1,
+            });
+            self.half.push(Half {
+                al: -2.0 * delta,
+                be: -1.0,
+                ga: 0.0,
+            });
+            let (lo, hi, _, _, _) = u_range(&self.half, xi);
+            let u = if hi >= lo { hi } else { 0.5 * (lo + hi) };
+            let xn = (xi + 2.0 * delta * u).clamp(0.0, h1);
+            self.u[i] = (xn - xi) / (2.0 * delta);
+            self.x[i + 1] = xn;
+        }
+    }
+
+    /// Duration of intervals [0, k) of the last solution (dwells not included).
+    pub fn duration(&self, grid: &[GridPoint], k: usize) -> f64 {
+        let mut t = 0.0;
+        for i in 0..k.min(grid.len().saturating_sub(1)) {
+            t += interval_time(grid[i + 1].s - grid[i].s, self.x[i], self.x[i + 1]);
+        }
+        t
+    }
+}
+
+/// Holds the profile at every dip (a point below a neighbour and not above the other) for
+/// about T: the filter averages ṡ over T, so a V-shaped dip would be filled in by ≈ A·T/4;
+/// capping the profile at the dip's value over ±0.55·ṡ·T gives it a flat bottom of ≥ T
+/// (plateau edges are dips too). Writes `x_erode`; `x` is a solution on `grid`.
+pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64) {
+    let n = x.len().min(grid.len());
+    for j in 0..n {
+        let xl = if j > 0 { x[j - 1] } else { f64::INFINITY };
+        let xr = if j + 1 < n { x[j + 1] } else { f64::INFINITY };
+        let xj = x[j];
+        if !(xj > 0.0 && xj <= xl && xj <= xr && (xj < xl || xj < xr)) {
+            continue;
+        }
+        let r = 0.55 * xj.sqrt() * window;
+        let sj = grid[j].s;
+        let mut i = j;
+        while i > 0 && sj - grid[i - 1].s <= r {
+            i -= 1;
+            grid[i].x_erode = grid[i].x_erode.min(xj);
+        }
+        let mut i = j + 1;
+        while i < n && grid[i].s - sj <= r {
+            grid[i].x_erode = grid[i].x_erode.min(xj);
+            i += 1;
+        }
+    }
+}
+
+/// Time over Δ with constant s̈ from ṡ² = x0 to x1: 2Δ/(ṡ0 + ṡ1).
+pub(crate) fn interval_time(delta: f64, x0: f64, x1: f64) -> f64 {
+    let v = x0.max(0.0).sqrt() + x1.max(0.0).sqrt();
+    if delta <= 0.0 {
+        0.0
+    } else if v > 0.0 {
+        2.0 * delta / v
+    } else {
+        f64::INFINITY
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A straight line of unit-speed parameter with one acceleration row (|u| ≤ A) and a speed
+    /// cap V: the optimum is the trapezoid, T = L/V + V/A.
+    fn line(n: usize, len: f64, v: f64, acc: f64) -> Vec<GridPoint> {
+        (0..=n)
+            .map(|i| {
+                let mut a = [0.0; ROWS];
+                a[CART] = 1.0 / acc;
+                GridPoint {
+                    s: len * i as f64 / n as f64,
+                    a,
+                    b: [0.0; ROWS],
+                    x_cart: v * v,
+                    x_joint: f64::INFINITY,
+                    x_jerk: f64::INFINITY,
+                    x_repair: f64::INFINITY,
+                    x_erode: f64::INFINITY,
+                    stop: i == 0 || i == n,
+                    dwell: 0.0,
+                    line: 1,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn trapezoid_is_time_optimal() {
+        for variant in [Variant::Bound, Variant::Cartesian] {
+            let g = line(1000, 100.0, 50.0, 1000.0);
+            let mut t = Topp::default();
+            t.solve(&g, variant, 0.0);
+            let dur = t.duration(&g, g.len());
+            let want = 100.0 / 50.0 + 50.0 / 1000.0;
+            // The discrete optimum can only be slower, by at most the one interval where the
+            // switch from accelerating to cruising falls between grid points.
+            assert!(dur >= want - 1e-12 && dur <= want + 0.1 / 50.0 * 0.05, "{dur} vs {want}");
+            assert!(t.u.iter().all(|u| u.abs() <= 1000.0 * (1.0 + 1e-12)));
+        }
+    }
+
+    #[test]
+    fn triangle_when_too_short_to_cruise() {
+        let g = line(400, 1.0, 50.0, 1000.0);
+        let mut t = Topp::default();
+        t.solve(&g, Variant::Bound, 0.0);
+        // Accelerate over half, decelerate over half: T = 2·√(L/A).
+        let want = 2.0 * (1.0f64 / 1000.0).sqrt();
+        assert!((t.duration(&g, g.len()) - want).abs() < 1e-9);
+    }
+
+    #[test]
+    fn quadratic_row_caps_speed_like_centripetal_acceleration() {
+        // |b·x| ≤ 1 with b = κ/A: ṡ² ≤ A/κ.
+        let mut g = line(100, 10.0, 1e9, 1000.0);
+        for p in &mut g {
+            p.b[CART + 1] = 0.01 / 1000.0;
+        }
+        let mut t = Topp::default();
+        t.solve(&g, Variant::Bound, 0.0);
+        let peak = t.x.iter().cloned().fold(0.0, f64::max);
+        assert!(peak <= 1000.0 / 0.01 * (1.0 + 1e-12));
+        assert!(peak >= 0.999 * (1000.0 / 0.01f64).min(2.0 * 1000.0 * 5.0));
+    }
+}
