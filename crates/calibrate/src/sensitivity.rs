@@ -10,8 +10,8 @@
 //! (the IK residual of Zhuang, Yan & Masory 1998). For the FK residual, q_meas = IK(χ; D) holds
 //! along the solution, so J·[v; ω] + G·δD = 0 with J = J_q⁻¹·J_x (twist → joints) and G = ∂q/∂D:
 //! the platform twist is −J_x⁻¹·J_q·G·δD (notes-mechanism.md §7.1, "∂χ/∂D = −J⁻¹·∂IK/∂D"), and
-//! the TCP c = P + R·[0, 0, −L] moves by v − [R·c_p]×·ω. Tests: `tests/jacobians.rs` compares
-//! both with central finite differences.
+//! the TCP c = P + R·[0, 0, −L] moves by v − [R·c_p]×·ω. Tests: the unit tests of `problem.rs`
+//! compare every model's residual Jacobian, built from these, with central finite differences.
 
 use kinematics::{Geometry, Joints, Mat3, Matrix6, Vec3};
 use nalgebra::SMatrix;
