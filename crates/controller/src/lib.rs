@@ -8,6 +8,8 @@
 
 pub mod evaluate;
 pub mod hardware;
+pub mod job;
 pub mod link;
+pub mod moves;
 pub mod preflight;
 pub mod program;

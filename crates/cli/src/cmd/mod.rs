@@ -7,4 +7,5 @@ pub mod check;
 pub mod fk;
 pub mod ik;
 pub mod machine_info;
+pub mod run;
 pub mod mcu_sim;
