@@ -47,14 +47,15 @@ impl Default for Limits {
 }
 
 impl Limits {
-    /// The jerk-filter window T (s): a moving average of width T bounds s⃛ by the spread of s̈
-    /// over T, so T = 2·A/J for the tightest axis makes |q′·s⃛| ≤ J (profile.rs).
-    pub fn fir_window(&self) -> f64 {
-        let mut t = 2.0 * self.cart_accel / self.cart_jerk;
+    /// The jerk-filter window T = factor·A/J (s) for the tightest axis: a moving average of
+    /// width T bounds s⃛ by the spread of s̈ over T divided by T, so factor 2 covers a full
+    /// swing −A…+A and factor 1 a swing 0…A (profile.rs; the planner's check covers the rest).
+    pub fn fir_window(&self, factor: f64) -> f64 {
+        let mut t = self.cart_accel / self.cart_jerk;
         for j in 0..6 {
-            t = t.max(2.0 * self.joint_accel[j] / self.joint_jerk[j]);
+            t = t.max(self.joint_accel[j] / self.joint_jerk[j]);
         }
-        t
+        factor * t
     }
 
     /// Whether every limit is a positive finite number.
@@ -103,6 +104,9 @@ pub struct Config {
     pub check_step: f64,
     /// Most repair rounds per window before giving up on a residual violation.
     pub max_repairs: usize,
+    /// Jerk-filter window in units of A/J (`Limits::fir_window`): each stop or sharp corner
+    /// costs about this window over the bound.
+    pub filter_factor: f64,
 }
 
 impl Default for Config {
@@ -119,6 +123,7 @@ impl Default for Config {
             orientation_tolerance: 0.002,
             check_step: 5.0,
             max_repairs: 24,
+            filter_factor: 2.0,
         }
     }
 }

@@ -25,7 +25,7 @@ use crate::profile::{Raw, State};
 use crate::topp::{CART, GridPoint, Topp, Variant, erode, interval_time};
 
 /// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed.
-const GEOMETRIC_JERK_SHARE: f64 = 0.3;
+const GEOMETRIC_JERK_SHARE: f64 = 0.6;
 /// Smallest repair cap on ṡ² ((mm/s)²): a repaired point is never frozen.
 const REPAIR_FLOOR: f64 = 1e-6;
 
@@ -173,7 +173,7 @@ impl<'k> Planner<'k> {
         lim: Limits,
         cfg: Config,
     ) -> Result<Planner<'k>, PlanError> {
-        if !lim.is_valid() {
+        if !(lim.is_valid() && cfg.filter_factor.is_finite() && cfg.filter_factor > 0.0) {
             return Err(PlanError::BadLimits);
         }
         Ok(Planner {
@@ -196,7 +196,7 @@ impl<'k> Planner<'k> {
             x0: 0.0,
             x0_bound: 0.0,
             x0_cart: 0.0,
-            raw: Raw::new(lim.fir_window()),
+            raw: Raw::new(lim.fir_window(cfg.filter_factor)),
             next_knot: 0,
             prev: None,
             pending: Vec::new(),

@@ -340,7 +340,10 @@ mod tests {
             let want = 100.0 / 50.0 + 50.0 / 1000.0;
             // The discrete optimum can only be slower, by at most the one interval where the
             // switch from accelerating to cruising falls between grid points.
-            assert!(dur >= want - 1e-12 && dur <= want + 0.1 / 50.0 * 0.05, "{dur} vs {want}");
+            assert!(
+                dur >= want - 1e-12 && dur <= want + 0.1 / 50.0 * 0.05,
+                "{dur} vs {want}"
+            );
             assert!(t.u.iter().all(|u| u.abs() <= 1000.0 * (1.0 + 1e-12)));
         }
     }

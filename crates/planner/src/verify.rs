@@ -207,30 +207,43 @@ fn distance(shape: &Shape, len: f64, p: &Vec3) -> f64 {
             };
             (a + dir * s - p).norm()
         }
-        _ => {
-            // Coarse scan, then golden-section refinement around the best sample.
-            let n = 64usize.max((len / 2.0) as usize).min(4096);
+        Shape::Helix {
+            c, u, v, n, k, w, ..
+        } => {
+            // Candidates: the angle of p about the axis, on every turn whose height fits,
+            // then a golden-section refinement of ±0.2 rad around the best.
+            let rel = p - c;
+            let phi_p = rel.dot(v).atan2(rel.dot(u));
+            let total = w * len;
+            let tau = std::f64::consts::TAU;
             let mut best = (f64::INFINITY, 0.0);
-            for i in 0..=n {
-                let s = len * i as f64 / n as f64;
-                let d = (pos(s) - p).norm();
+            let turns = (total / tau).ceil() as i64 + 1;
+            for kk in -1..=turns {
+                let phi = (phi_p + tau * kk as f64).clamp(0.0, total);
+                let d = (pos(phi / w) - p).norm();
                 if d < best.0 {
-                    best = (d, s);
+                    best = (d, phi);
                 }
             }
-            let step = len / n as f64;
-            let (mut a, mut b) = ((best.1 - step).max(0.0), (best.1 + step).min(len));
+            let _ = (n, k);
+            let (mut a, mut b) = ((best.1 - 0.2).max(0.0), (best.1 + 0.2).min(total));
             let g = 0.5 * (5f64.sqrt() - 1.0);
-            for _ in 0..60 {
-                let c = b - g * (b - a);
-                let d = a + g * (b - a);
-                if (pos(c) - p).norm() < (pos(d) - p).norm() {
-                    b = d;
+            for _ in 0..40 {
+                let c1 = b - g * (b - a);
+                let d1 = a + g * (b - a);
+                if (pos(c1 / w) - p).norm() < (pos(d1 / w) - p).norm() {
+                    b = d1;
                 } else {
-                    a = c;
+                    a = c1;
                 }
             }
-            (pos(0.5 * (a + b)) - p).norm().min(best.0)
+            (pos(0.5 * (a + b) / w) - p).norm().min(best.0)
+        }
+        Shape::Bezier { .. } => {
+            // Not a programmed primitive; a coarse scan for completeness.
+            (0..=64)
+                .map(|i| (pos(len * i as f64 / 64.0) - p).norm())
+                .fold(f64::INFINITY, f64::min)
         }
     }
 }
