@@ -248,7 +248,7 @@ fn rapids_and_dwell() {
         .collect();
     let span = at_end.last().unwrap() - at_end.first().unwrap();
     assert!(
-        span >= 0.5 - 2.0 * 0.004 && span <= 0.5 + 0.004,
+        (0.5 - 2.0 * 0.004..=0.5 + 0.004).contains(&span),
         "standstill {span}"
     );
     // A rapid reaches the machine's top speed on a long line.
