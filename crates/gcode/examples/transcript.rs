@@ -1,4 +1,4 @@
-//! Prints the `rs274 -g` transcript of a program: `transcript [-t TOOLS] [-v VARS] [--v29] FILE`.
+//! Prints the `rs274 -g` transcript of a program: `transcript [-t TOOLS] [-v VARS] [--v29] [--count] FILE`.
 //! A dependency-free stand-in for `hexaglide canon` when working on this crate alone.
 
 use std::process::ExitCode;
@@ -6,6 +6,7 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let mut setup = gcode::Setup::default();
     let mut file = None;
+    let mut count = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -31,6 +32,7 @@ fn main() -> ExitCode {
                 }
             }
             "--v29" => setup.compat = gcode::Compat::V2_9,
+            "--count" => count = true,
             _ => file = Some(a),
         }
     }
@@ -47,6 +49,14 @@ fn main() -> ExitCode {
     };
     if let Some(dir) = std::path::Path::new(&file).parent() {
         setup.subroutine_path.push(dir.to_path_buf());
+    }
+    if count {
+        // Interpretation only, for profiling: count the operations.
+        let n = gcode::Interpreter::new(&file, &src, setup)
+            .take_while(Result::is_ok)
+            .count();
+        println!("{n} operations");
+        return ExitCode::SUCCESS;
     }
     let t = gcode::transcript(&file, &src, &setup);
     print!("{}", t.text);

@@ -116,10 +116,11 @@ pub struct Block {
     pub n: Option<i64>,
     /// How many digits the N word was written with (leading zeros count).
     pub n_digits: u8,
-    /// G code (×10) per modal group, with the span of its word.
-    pub g: [Option<(u16, Span)>; G_GROUPS],
-    /// M code per modal group, with its span.
-    pub m: [Option<(u16, Span)>; M_GROUPS],
+    /// G code (×10) per modal group, with the column of its word (kept
+    /// small: the block is reset for every line).
+    pub g: [Option<(u16, u32)>; G_GROUPS],
+    /// M code per modal group, with the column of its word.
+    pub m: [Option<(u16, u32)>; M_GROUPS],
     /// Number of M words (LinuxCNC allows at most 5).
     pub m_count: u8,
     /// Value of each address letter `a`…`z` other than g, m, n, o.

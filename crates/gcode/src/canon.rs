@@ -104,7 +104,7 @@ pub enum Op {
     OnReset,
     Comment(String),
     Message(String),
-    /// mm/min (G94), mm/rev (G95) or 1/min (G93).
+    /// mm/min (G94, and G93 where it is the move's length × F), or mm/rev (G95).
     SetFeedRate(f64),
     SetFeedMode(FeedMode),
     SelectPlane(Plane),

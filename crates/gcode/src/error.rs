@@ -92,6 +92,8 @@ pub enum ErrorKind {
     #[error("{0}")]
     /// A malformed tool table, variable file or INI file.
     Setup(String),
+    #[error("program read more than {0} lines (endless loop?)")]
+    LineLimit(u64),
 }
 
 impl GcodeError {

@@ -47,6 +47,10 @@ pub struct Setup {
     pub compat: Compat,
     /// INI values readable as `#<_ini[section]name>` (names lowercased).
     pub ini_vars: Vec<(String, f64)>,
+    /// Stop with an error after reading this many lines (loops count every
+    /// pass): a guard against endless O-word loops, which otherwise never
+    /// return. `None`: no limit, as LinuxCNC.
+    pub line_limit: Option<u64>,
     /// Whether an INI file was given (`rs274 -i`): 2.10 then prints one
     /// `ON_RESET()` at exit instead of two (observed in its test suite).
     pub ini_loaded: bool,
@@ -62,6 +66,7 @@ impl Default for Setup {
             compat: Compat::default(),
             ini_vars: Vec::new(),
             ini_loaded: false,
+            line_limit: None,
         }
     }
 }

@@ -183,12 +183,7 @@ impl Printer {
             Op::Comment(t) => format!("COMMENT(\"{t}\")"),
             Op::Message(t) => format!("MESSAGE(\"{t}\")"),
             Op::SetFeedRate(f) => {
-                let f = if self.feed_mode == FeedMode::InverseTime {
-                    *f
-                } else {
-                    self.len(*f)
-                };
-                format!("SET_FEED_RATE({f:.4})")
+                format!("SET_FEED_RATE({:.4})", self.len(*f))
             }
             Op::SetFeedMode(m) => {
                 self.feed_mode = *m;

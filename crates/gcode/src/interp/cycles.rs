@@ -10,6 +10,10 @@ use crate::canon::{Direction, MotionMode, Op, Units};
 use crate::error::{ErrorKind, Result};
 use crate::interp::motion::plane_axes;
 
+/// Largest L (holes per block) accepted: a block's moves are queued before
+/// the first is returned, so this bounds the queue.
+const MAX_REPEATS: u32 = 10_000;
+
 /// Sticky cycle words, in program units.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct CycleState {
@@ -19,6 +23,9 @@ pub(crate) struct CycleState {
     pub r: f64,
     pub p: f64,
     pub q: f64,
+    /// Drill-axis height when the current run of cycles began (LinuxCNC
+    /// `cycle_il`): G98 retracts there, and G91 R counts from it.
+    pub initial: Option<f64>,
 }
 
 impl CycleState {
@@ -26,6 +33,7 @@ impl CycleState {
         self.bottom *= k;
         self.r *= k;
         self.q *= k;
+        self.initial = self.initial.map(|v| v * k);
     }
 }
 
@@ -91,6 +99,11 @@ impl Core {
             Some(l) if l < 0.0 || l.fract() != 0.0 => {
                 return Err(self.err(ErrorKind::NegativeWord('L')));
             }
+            Some(l) if l > f64::from(MAX_REPEATS) => {
+                // One block's output is queued whole; bound it.
+                let msg = format!("canned cycle repeat count L above {MAX_REPEATS}");
+                return Err(self.err(ErrorKind::Unsupported(msg)));
+            }
             Some(l) => l as u32,
         };
         if let Some(p) = block.word(b'p') {
@@ -109,7 +122,7 @@ impl Core {
         } else if matches!(m, 730 | 830) && !continuing {
             return Err(self.err(ErrorKind::Semantic("Q word missing with G73 or G83")));
         }
-        let old_c = self.st.pos[ax.2];
+        let old_c = *self.st.cycle.initial.get_or_insert(self.st.pos[ax.2]);
         let (r, bottom, inc_a, inc_b);
         if self.st.absolute {
             r = r_word;
@@ -160,8 +173,13 @@ impl Core {
         }
         let mut a = self.st.pos[ax.0];
         let mut b = self.st.pos[ax.1];
-        // The first hole is approached at the starting height, later ones at the retract height.
-        let mut travel = old_c;
+        // First approach height: G98 the initial level, G99 where the tool is
+        // (rs274 2.9 and the 2.10 suite agree on this).
+        let mut travel = if self.st.retract_old_z {
+            old_c
+        } else {
+            self.st.pos[ax.2]
+        };
         for _ in 0..repeats {
             match (inc_a, inc_b) {
                 (Some(da), Some(db)) => {
@@ -275,13 +293,10 @@ impl Core {
                 });
             }
             _ => {
-                // G89
+                // G89: dwell at the bottom, then feed straight out to the clear height.
                 self.cycle_move(true, ax, a, b, bottom);
                 self.emit(Op::Dwell(dwell));
-                self.cycle_move(true, ax, a, b, r);
-                if clear != r {
-                    self.cycle_move(false, ax, a, b, clear);
-                }
+                self.cycle_move(true, ax, a, b, clear);
             }
         }
         Ok(())

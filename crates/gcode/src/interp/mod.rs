@@ -140,7 +140,15 @@ impl Core {
     /// Queues an operation for the current block.
     #[inline]
     pub fn emit(&mut self, op: Op) {
-        self.canon.observe(&op, None, &mut self.canon_pos);
+        if matches!(
+            op,
+            Op::UseLengthUnits(_)
+                | Op::SetG5xOffset { .. }
+                | Op::SetG92Offset(_)
+                | Op::SetXyRotation(_)
+        ) {
+            self.canon.observe(&op, None, &mut self.canon_pos);
+        }
         self.out.push_back(Canon {
             op,
             span: self.span,
@@ -154,8 +162,7 @@ impl Core {
     #[inline]
     pub fn emit_move(&mut self, op: Op, end: &[f64; 6], centre: [f64; 2]) {
         let program = Some(crate::canon::ProgramCoords { end: *end, centre });
-        self.canon
-            .observe(&op, program.as_ref(), &mut self.canon_pos);
+        self.canon_pos = *end;
         self.out.push_back(Canon {
             op,
             span: self.span,
@@ -221,7 +228,8 @@ impl Core {
         self.emit(Op::SetXyRotation(self.st.rotation));
     }
 
-    /// Keeps #5420–#5425 (current position) in step, as LinuxCNC does after every block.
+    /// Brings #5420–#5425 (current position) and the predefined named
+    /// parameters up to date with the state, as LinuxCNC does after every block.
     fn update_position_params(&mut self) {
         for i in 0..6 {
             self.params.set(crate::params::POSITION + i, self.st.pos[i]);
@@ -299,6 +307,7 @@ pub struct Interpreter<'a> {
     started: bool,
     finished: bool,
     failed: Option<GcodeError>,
+    lines_read: u64,
 }
 
 impl<'a> Interpreter<'a> {
@@ -335,6 +344,7 @@ impl<'a> Interpreter<'a> {
             started: false,
             finished: false,
             failed: None,
+            lines_read: 0,
         };
         if let Some(e) = var_error {
             it.ctl.pending_error = Some(GcodeError::new(ErrorKind::Setup(e), Span::default()));
@@ -395,6 +405,19 @@ impl<'a> Interpreter<'a> {
         let Some(line) = crate::source::next_line(text, &mut self.cursor) else {
             return self.end_of_file();
         };
+        self.lines_read += 1;
+        if let Some(limit) = self.core.setup.line_limit
+            && self.lines_read > limit
+        {
+            let span = Span {
+                file: file as u16,
+                start: line.start,
+                len: line.text.len(),
+                line: line.number,
+                col: 1,
+            };
+            return Err(GcodeError::new(ErrorKind::LineLimit(limit), span));
+        }
         let span = Span {
             file: file as u16,
             start: line.start,
@@ -403,7 +426,13 @@ impl<'a> Interpreter<'a> {
             col: 1,
         };
         let skipping = self.ctl.skipping();
-        self.core.params.predefined[crate::params::LINE_PREDEF] = f64::from(line.number);
+        if line.text.as_bytes().contains(&b'#') {
+            // Parameters mirroring the state (#5420…, #<_x>…) are brought up
+            // to date only for lines that can read them.
+            self.core.span.line = line.number;
+            self.core.update_position_params();
+            self.core.params.predefined[crate::params::LINE_PREDEF] = f64::from(line.number);
+        }
         let kind = self.reader.read(
             line.text,
             span,
@@ -502,20 +531,15 @@ impl Core {
             // change, which knows nothing of tool length offsets.
             self.st.pos = self.canon_pos;
         }
-        self.update_position_params();
         if let Some(m) = block.m(4) {
             return self.convert_stop(m);
         }
         Ok(false)
     }
 
-    /// Feed values are lengths per minute/rev unless in inverse time.
+    /// Feed values are lengths per minute (or per revolution): mm per program unit.
     pub fn feed_scale(&self) -> f64 {
-        if self.st.feed_mode == FeedMode::InverseTime {
-            1.0
-        } else {
-            self.mm()
-        }
+        self.mm()
     }
 
     fn convert_g(&mut self, block: &mut Block) -> Result<()> {

@@ -236,10 +236,11 @@ fn check_supported(core: &Core, block: &Block) -> Result<()> {
 /// The motion a block performs (LinuxCNC `enhance_block`), with its errors.
 pub(crate) fn motion_to_be(core: &Core, block: &Block) -> Result<Option<u16>> {
     let axis = block.has_axis();
+    // Axis words of these codes are their arguments, not a motion.
     let covets = matches!(
         block.g(0),
         Some(100) | Some(280) | Some(300) | Some(520) | Some(920)
-    );
+    ) || block.g(8) == Some(431);
     if let Some(m) = block.g(1) {
         if m == 800 {
             if axis && !covets {

@@ -86,6 +86,7 @@ impl Core {
         }
         if m != 730 && !(810..=890).contains(&m) {
             self.st.motion = Some(m);
+            self.st.cycle.initial = None;
         }
         Ok(())
     }
@@ -113,16 +114,18 @@ impl Core {
     fn straight(&mut self, m: u16, block: &Block) -> Result<()> {
         if m == 10 {
             self.check_feed(block, false)?;
-        } else if self.st.feed_mode == FeedMode::InverseTime
-            && block.has(b'f')
-            && block.g(1) == Some(0)
-        {
-            // LinuxCNC tolerates F on G0 in G93 only when it is not used.
         }
         let end = self.find_ends(block);
         if m == 10 && self.st.feed_mode == FeedMode::InverseTime {
-            let f = block.word(b'f').unwrap_or(0.0);
-            self.emit(Op::SetFeedRate(f));
+            // G93: F is 1/minutes for this move; the rate is length × F
+            // (XYZ length, or ABC when only rotaries move), as LinuxCNC.
+            let cur = self.st.pos;
+            let d = |r: std::ops::Range<usize>| {
+                r.map(|i| (end[i] - cur[i]).powi(2)).sum::<f64>().sqrt()
+            };
+            let length = if d(0..3) > 0.0 { d(0..3) } else { d(3..6) };
+            let rate = (length * block.word(b'f').unwrap_or(0.0)).max(0.1);
+            self.emit(Op::SetFeedRate(rate * self.mm()));
         }
         let pose = self.machine(&end);
         let op = if m == 0 {
@@ -233,10 +236,30 @@ impl Core {
                 rel_err * 100.0
             ))));
         }
-        if self.st.feed_mode == FeedMode::InverseTime {
-            self.emit(Op::SetFeedRate(block.word(b'f').unwrap_or(0.0)));
-        }
         let rotation = if cw { -turns } else { turns };
+        if self.st.feed_mode == FeedMode::InverseTime {
+            // Rate = helix length × F, as LinuxCNC's inverse_time_rate_arc.
+            let a0 = (cur[a2] - c2).atan2(cur[a1] - c1);
+            let a1e = (end[a2] - c2).atan2(end[a1] - c1);
+            let mut sweep = a1e - a0;
+            let tau = std::f64::consts::TAU;
+            if cw {
+                if sweep >= 0.0 {
+                    sweep -= tau;
+                }
+                sweep -= tau * f64::from(turns - 1);
+            } else {
+                if sweep <= 0.0 {
+                    sweep += tau;
+                }
+                sweep += tau * f64::from(turns - 1);
+            }
+            let (_, _, ax) = plane_axes(plane);
+            let planar = sweep.abs() * r1;
+            let length = planar.hypot(end[ax] - cur[ax]);
+            let rate = (length * block.word(b'f').unwrap_or(0.0)).max(0.1);
+            self.emit(Op::SetFeedRate(rate * self.mm()));
+        }
         self.emit_arc(plane, &end, c1, c2, rotation);
         self.st.pos = end;
         Ok(())

@@ -224,26 +224,25 @@ impl Core {
         let (mut origin, mut rotation) = self.stored_system(n);
         let current = n == self.st.origin_index;
         if l == 20 {
-            // The new origin makes the current point have the programmed coordinates.
+            // The new origin gives the current machine point the programmed
+            // coordinates: o = m − R(r)·(q + g92), q = given words, else current.
             let m = self.machine_prog();
             let r = block.word(b'r').unwrap_or(rotation);
+            let mut q = self.st.pos;
             for (i, c) in b"xyzabc".iter().enumerate() {
                 if let Some(v) = block.word(*c) {
-                    // m = R(v + g92) + o  ⇒  o = m − R(v + g92), per axis using the new rotation.
-                    if i >= 2 {
-                        origin[i] = m[i] - v - self.st.axis_offset[i];
-                    } else {
-                        let here = [
-                            if i == 0 { v } else { self.st.pos[0] },
-                            if i == 1 { v } else { self.st.pos[1] },
-                        ];
-                        let x = here[0] + self.st.axis_offset[0];
-                        let y = here[1] + self.st.axis_offset[1];
-                        let (s, c) = r.to_radians().sin_cos();
-                        let rx = x * c - y * s;
-                        let ry = x * s + y * c;
-                        origin[i] = m[i] - if i == 0 { rx } else { ry };
-                    }
+                    q[i] = v;
+                }
+            }
+            let g = self.st.axis_offset;
+            let (rx, ry) = rotate(q[0] + g[0], q[1] + g[1], r);
+            for (i, c) in b"xyzabc".iter().enumerate() {
+                if block.has(*c) {
+                    origin[i] = match i {
+                        0 => m[0] - rx,
+                        1 => m[1] - ry,
+                        _ => m[i] - q[i] - g[i],
+                    };
                 }
             }
             rotation = r;

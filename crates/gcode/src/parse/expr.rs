@@ -347,10 +347,10 @@ mod tests {
             .filter(|c| *c != b' ')
             .map(|c| c.to_ascii_lowercase())
             .collect();
-        let cols: Vec<u32> = (1..=b.len() as u32).collect();
+        let gaps: Vec<(u32, u32)> = Vec::new();
         let mut cur = super::Cur {
             b: &b,
-            cols: &cols,
+            gaps: &gaps,
             i: 0,
             params,
             line: Span::default(),

@@ -20,16 +20,18 @@ use crate::span::Span;
 pub struct Reader {
     /// Cleaned line: lowercase, no whitespace, no comments.
     buf: Vec<u8>,
-    /// 1-based source column of each byte of `buf`.
-    cols: Vec<u32>,
-    /// Comments found while cleaning: (text, is_semicolon).
-    comments: Vec<(String, bool)>,
+    /// Where bytes were removed: (index in `buf`, bytes removed before it in
+    /// total). Maps a `buf` index back to a source column without keeping
+    /// one entry per byte.
+    gaps: Vec<(u32, u32)>,
+    /// Last comment found while cleaning: byte range in the line, is-semicolon.
+    comment: Option<(usize, usize, bool)>,
 }
 
 /// Cursor over the cleaned line, with the data needed to evaluate values.
 pub(crate) struct Cur<'a> {
     pub b: &'a [u8],
-    pub cols: &'a [u32],
+    pub gaps: &'a [(u32, u32)],
     pub i: usize,
     pub params: &'a Params,
     pub line: Span,
@@ -48,11 +50,18 @@ impl Cur<'_> {
 
     /// Span of the byte at the cursor (or the end of the line).
     pub fn span_here(&self) -> Span {
-        let col = self
-            .cols
-            .get(self.i)
-            .copied()
-            .unwrap_or_else(|| self.line.len as u32 + 1);
+        let col = if self.i >= self.b.len() {
+            self.line.len as u32 + 1
+        } else {
+            let i = self.i as u32;
+            let skipped = self
+                .gaps
+                .iter()
+                .rev()
+                .find(|(at, _)| *at <= i)
+                .map_or(0, |g| g.1);
+            i + skipped + 1
+        };
         Span {
             start: self.line.start + col as usize - 1,
             len: 1,
@@ -84,17 +93,23 @@ pub enum LineKind {
 }
 
 impl Reader {
-    /// Cleans `text` (one line), filling `buf`, `cols` and `comments`.
+    /// Cleans `text` (one line), filling `buf`, `gaps` and `comment`.
     fn clean(&mut self, text: &str, line: Span) -> Result<()> {
         self.buf.clear();
-        self.cols.clear();
-        self.comments.clear();
+        self.gaps.clear();
+        self.comment = None;
         let bytes = text.as_bytes();
         let mut i = 0;
+        let mut skipped = 0u32;
+        let mut gap = false;
         while i < bytes.len() {
             let c = bytes[i];
             match c {
-                b' ' | b'\t' => i += 1,
+                b' ' | b'\t' => {
+                    i += 1;
+                    skipped += 1;
+                    gap = true;
+                }
                 b'(' => {
                     let start = i + 1;
                     let mut j = start;
@@ -112,17 +127,21 @@ impl Reader {
                             Some(_) => j += 1,
                         }
                     }
-                    // `text` is a str and both ends are ASCII, so this slice is valid UTF-8.
-                    self.comments.push((text[start..j].to_owned(), false));
+                    self.comment = Some((start, j, false));
+                    skipped += (j + 1 - i) as u32;
+                    gap = true;
                     i = j + 1;
                 }
                 b';' => {
-                    self.comments.push((text[i + 1..].to_owned(), true));
+                    self.comment = Some((i + 1, bytes.len(), true));
                     break;
                 }
                 _ => {
+                    if gap {
+                        self.gaps.push((self.buf.len() as u32, skipped));
+                        gap = false;
+                    }
                     self.buf.push(c.to_ascii_lowercase());
-                    self.cols.push(i as u32 + 1);
                     i += 1;
                 }
             }
@@ -149,7 +168,7 @@ impl Reader {
         }
         let mut cur = Cur {
             b: &self.buf,
-            cols: &self.cols,
+            gaps: &self.gaps,
             i: 0,
             params,
             line,
@@ -193,9 +212,10 @@ impl Reader {
                 return Err(cur.err(ErrorKind::BadCharacter));
             }
         }
-        if let Some((text, semi)) = self.comments.pop() {
+        if let Some((start, end, semi)) = self.comment {
             block.empty = false;
-            take_comment(block, text, semi);
+            // Both ends are at ASCII bytes of a str, so this is valid UTF-8.
+            take_comment(block, text[start..end].to_owned(), semi);
         }
         Ok(LineKind::Block)
     }
@@ -261,10 +281,10 @@ fn read_word(cur: &mut Cur, block: &mut Block) -> Result<()> {
                 g_group(code).ok_or_else(|| GcodeError::new(ErrorKind::UnknownGCode, span))?;
             match block.g[group] {
                 // LinuxCNC lets G80 share a line with another motion code, which wins.
-                Some((800, _)) if group == 1 => block.g[group] = Some((code, span)),
+                Some((800, _)) if group == 1 => block.g[group] = Some((code, span.col)),
                 Some(_) if group == 1 && code == 800 => {}
                 Some(_) => return Err(GcodeError::new(ErrorKind::TwoGCodesSameGroup, span)),
-                None => block.g[group] = Some((code, span)),
+                None => block.g[group] = Some((code, span.col)),
             }
         }
         b'm' => {
@@ -287,7 +307,7 @@ fn read_word(cur: &mut Cur, block: &mut Block) -> Result<()> {
             if block.m_count > 5 {
                 return Err(GcodeError::new(ErrorKind::TooManyMCodes, span));
             }
-            block.m[group] = Some((code, span));
+            block.m[group] = Some((code, span.col));
         }
         b'a'..=b'f' | b'h'..=b'l' | b'p'..=b'z' => {
             let v = if c == b'f' || c == b'x' || c == b'y' || c == b'z' {
