@@ -6,6 +6,7 @@
 //! ports and real hardware through a serial port, both behind one
 //! [`link::Link`] trait.
 
+pub mod convert;
 pub mod evaluate;
 pub mod hardware;
 pub mod job;
