@@ -49,7 +49,7 @@ impl Default for PlanOptions {
             poses: 60,
             candidates: 600,
             tools: vec![0.0],
-            envelope: Envelope::default(),
+            envelope: Envelope::calibration(),
             passes: 2,
             seed: 1,
         }
@@ -92,11 +92,20 @@ fn inverse(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     Some(a.clone().cholesky()?.inverse())
 }
 
-/// ln det(I + J·A⁻¹·Jᵀ).
-fn gain(j: &DMatrix<f64>, ainv: &DMatrix<f64>) -> f64 {
-    let b = j.nrows();
-    let m = DMatrix::identity(b, b) + j * ainv * j.transpose();
-    log_det(&m).unwrap_or(f64::NEG_INFINITY)
+/// ln det(I + J_k·A⁻¹·J_kᵀ) of every candidate k at once, from `jt` = Jᵀ (columns: the
+/// candidates' rows, `b` per candidate, contiguous): one product P = A⁻¹·Jᵀ, then a b×b
+/// determinant per candidate.
+fn gains(jt: &DMatrix<f64>, ainv: &DMatrix<f64>, b: usize) -> Vec<f64> {
+    let p = ainv * jt;
+    (0..jt.ncols() / b)
+        .map(|k| {
+            let m = DMatrix::from_fn(b, b, |r, c| {
+                let d = p.column(k * b + r).dot(&jt.column(k * b + c));
+                if r == c { 1.0 + d } else { d }
+            });
+            log_det(&m).unwrap_or(f64::NEG_INFINITY)
+        })
+        .collect()
 }
 
 /// Plans `opt.poses` poses for `base` (nominal geometry).
@@ -138,16 +147,18 @@ pub fn plan(base: &Hexaglide, opt: &PlanOptions) -> Result<Plan, CalibError> {
         let j = block(k);
         j.transpose() * j
     };
-    let total = ev.j.transpose() * &ev.j;
+    let jt = ev.j.transpose();
+    let total = &jt * &ev.j;
     let eps = 1e-8 * total.trace() / n as f64;
     let mut a = DMatrix::identity(n, n) * eps;
     let mut chosen: Vec<usize> = Vec::with_capacity(opt.poses);
     let mut used = vec![false; rows.len()];
     for _ in 0..opt.poses {
         let Some(ainv) = inverse(&a) else { break };
+        let g = gains(&jt, &ainv, b);
         let best = (0..rows.len())
             .filter(|&k| !used[k])
-            .map(|k| (k, gain(&block(k), &ainv)))
+            .map(|k| (k, g[k]))
             .max_by(|x, y| x.1.total_cmp(&y.1));
         let Some((k, _)) = best else { break };
         used[k] = true;
@@ -164,9 +175,10 @@ pub fn plan(base: &Hexaglide, opt: &PlanOptions) -> Result<Plan, CalibError> {
             let (Some(wl), Some(winv)) = (log_det(&without), inverse(&without)) else {
                 continue;
             };
+            let g = gains(&jt, &winv, b);
             let best = (0..rows.len())
                 .filter(|&k| !used[k])
-                .map(|k| (k, wl + gain(&block(k), &winv)))
+                .map(|k| (k, wl + g[k]))
                 .max_by(|x, y| x.1.total_cmp(&y.1));
             if let Some((k, v)) = best
                 && v > current + 1e-9

@@ -30,6 +30,19 @@ pub struct Envelope {
     pub tilt: f64,
 }
 
+impl Envelope {
+    /// Where calibration poses are planned: beyond the working box (x ±300, y −300…+350,
+    /// z −800…−320 mm, tilts ±20°), so that the working box is interpolated, not extrapolated
+    /// (full-pose model, 60 poses: validation max 9.5 µm against 10.4 µm when planned inside
+    /// the box; `examples/pose_study.rs`). Every pose still passes every workspace check.
+    pub fn calibration() -> Envelope {
+        Envelope {
+            bounds: [(-300.0, 300.0), (-300.0, 350.0), (-800.0, -320.0)],
+            tilt: units::rad(20.0),
+        }
+    }
+}
+
 impl Default for Envelope {
     fn default() -> Self {
         Envelope {

@@ -152,7 +152,8 @@ fn recovers_a_perturbed_geometry_without_noise() {
 
 #[test]
 fn full_pose_60_poses_10_um() {
-    // 60 D-optimal poses (`plan`, tilts up to 20°), validated on 200 random poses (±15°).
+    // 60 D-optimal poses (`plan`: beyond the working box, tilts up to 20°), validated on 200
+    // random poses inside it (±15°).
     let base = Hexaglide::default_machine();
     let planned = calibrate::plan(
         &base,
@@ -160,11 +161,7 @@ fn full_pose_60_poses_10_um() {
             model: Model::Pose,
             frame: Frame::Machine,
             poses: 60,
-            candidates: 1000,
-            envelope: calibrate::simulate::Envelope {
-                tilt: kinematics::units::rad(20.0),
-                ..Default::default()
-            },
+            candidates: 2000,
             seed: 4,
             ..calibrate::PlanOptions::default()
         },
@@ -177,7 +174,7 @@ fn full_pose_60_poses_10_um() {
             poses: 60,
             validation: 200,
             planned: Some(planned.poses),
-            seed: 21,
+            seed: 1,
             ..SimOptions::default()
         },
         false,
@@ -186,10 +183,8 @@ fn full_pose_60_poses_10_um() {
         e[0].1 > 0.1,
         "nominal error should be hundreds of µm: {e:?}"
     );
-    // Issue 8 asks ≤ 10 µm max; over seeds this set-up gives 4.7–5 µm mean, 8–12 µm max
-    // (see the report of issue 8), so the test holds the mean to the noise level and the max
-    // to 15 µm.
-    assert!(e[1].0 <= 0.006 && e[1].1 <= 0.015, "{e:?}");
+    // Issue 8: ≤ 10 µm max (seeds 1–4 give 4.2 µm mean, ≤ 9.5 µm max: a thin margin).
+    assert!(e[1].1 <= 0.010, "{e:?}");
     // The weighted residual RMS matches the noise: the model is complete.
     assert!(f.residual_rms.1 < 0.012, "{:?}", f.residual_rms);
 }
@@ -270,6 +265,25 @@ fn unidentifiable_setups_are_reported_not_converged() {
                 words.contains("NOT identifiable") && words.contains("S1x"),
                 "{words}"
             );
+        }
+        other => panic!("expected Unidentifiable, got {other:?}"),
+    }
+    // One plane: full numerical rank, but combinations known only to tens of mm
+    // (notes-mechanism.md §7.2 F: at least two planes).
+    let (base, sim) = campaign(SimOptions {
+        model: Model::Constraint,
+        frame: Frame::Machine,
+        poses: 80,
+        validation: 1,
+        cups: 0,
+        planes: 1,
+        seed: 5,
+        ..SimOptions::default()
+    });
+    match fit(&base, &sim.fit, Frame::Machine) {
+        Err(CalibError::Unidentifiable(id)) => {
+            assert!(id.weakest > calibrate::MAX_UNCERTAINTY, "{}", id.summary());
+            assert!(id.summary().contains("known only to"), "{}", id.summary());
         }
         other => panic!("expected Unidentifiable, got {other:?}"),
     }

@@ -105,7 +105,7 @@ struct PlanArgs {
     #[arg(long, value_name = "N", default_value_t = 600)]
     candidates: usize,
     /// Largest tilt of the candidates (degrees).
-    #[arg(long, value_name = "DEG", default_value_t = 15.0)]
+    #[arg(long, value_name = "DEG", default_value_t = 20.0)]
     tilt: f64,
     /// Random seed.
     #[arg(long, default_value_t = 1)]
@@ -280,7 +280,7 @@ fn plan(a: PlanArgs) -> miette::Result<ExitCode> {
         tools: a.tool_length.clone(),
         envelope: Envelope {
             tilt: kinematics::units::rad(a.tilt),
-            ..Envelope::default()
+            ..Envelope::calibration()
         },
         passes: 2,
         seed: a.seed,
