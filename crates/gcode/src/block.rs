@@ -124,7 +124,10 @@ pub struct Block {
     /// Number of M words (LinuxCNC allows at most 5).
     pub m_count: u8,
     /// Value of each address letter `a`…`z` other than g, m, n, o.
-    pub words: [Option<f64>; 26],
+    pub words: [f64; 26],
+    /// Bit `i` set when letter `i` is present: clearing a block for the next
+    /// line resets one word instead of 26 options.
+    pub present: u32,
     /// Column (1-based) of each word, for diagnostics.
     pub word_col: [u32; 26],
     /// The last comment of the line (LinuxCNC keeps only the last), raw text.
@@ -146,7 +149,7 @@ impl Block {
         self.g = [None; G_GROUPS];
         self.m = [None; M_GROUPS];
         self.m_count = 0;
-        self.words = [None; 26];
+        self.present = 0;
         self.comment = None;
         self.assigns.clear();
         self.o = None;
@@ -157,13 +160,18 @@ impl Block {
     /// Value of an address letter.
     #[inline]
     pub fn word(&self, c: u8) -> Option<f64> {
-        self.words[letter_index(c)]
+        let i = letter_index(c);
+        if self.present & (1 << i) != 0 {
+            Some(self.words[i])
+        } else {
+            None
+        }
     }
 
     /// Whether an address letter is present.
     #[inline]
     pub fn has(&self, c: u8) -> bool {
-        self.words[letter_index(c)].is_some()
+        self.present & (1 << letter_index(c)) != 0
     }
 
     /// Span of the word for letter `c`, or of the line when it has none.
@@ -195,6 +203,16 @@ impl Block {
 
     /// Whether any of X Y Z A B C (U V W) is present.
     pub fn has_axis(&self) -> bool {
-        b"xyzabcuvw".iter().any(|&c| self.has(c))
+        const AXES: u32 = {
+            let mut m = 0u32;
+            let letters = *b"xyzabcuvw";
+            let mut i = 0;
+            while i < letters.len() {
+                m |= 1 << (letters[i] - b'a');
+                i += 1;
+            }
+            m
+        };
+        self.present & AXES != 0
     }
 }

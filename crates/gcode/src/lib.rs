@@ -29,9 +29,29 @@
 //! anyway); an existing G-code crate (none has the LinuxCNC dialect:
 //! parameters, expressions, O-words, f64, spans).
 //!
-//! Tests: unit tests per module; `tests/conformance.rs` runs LinuxCNC's
-//! `tests/interp` cases and the corpus from `../shared/corpus`;
-//! `tests/oracle.rs` compares with `rs274` when installed.
+//! Each motion also carries its [`ProgramCoords`](canon::ProgramCoords): the
+//! same end point in the program's frame and units, exactly as computed, so a
+//! transcript never suffers a mm round trip in its last printed digit.
+//!
+//! Where LinuxCNC's behaviour is a quirk rather than geometry, this crate
+//! follows it and says so at the spot (G10 L2 on the active system leaves
+//! G92 out of the rotation; a tool change re-reads the position from the canon
+//! layer, dropping the G43 shift of that block; G98 approaches the first hole
+//! of a cycle run at the initial level). One exception: G84 in G18/G19, where
+//! LinuxCNC feeds along permuted axes; we tap along the plane normal.
+//! Where 2.9 and 2.10 differ, [`Compat`] selects the transcript (2.10 default).
+//!
+//! Safety limits a controller wants and LinuxCNC lacks: [`Setup::line_limit`]
+//! ends endless O-word loops; canned cycles accept at most 10 000 repeats
+//! per block (a block's output is queued whole).
+//!
+//! Tests: unit tests per module; `tests/canon.rs` pins golden transcripts of
+//! `tests/data/canon/*.ngc` (checked against `rs274`); `tests/conformance.rs`
+//! runs LinuxCNC's `tests/interp` cases from `../shared/corpus/TESTS.tsv`;
+//! `tests/corpus.rs` runs every corpus program; `tests/oracle.rs` compares
+//! with LinuxCNC 2.9's `rs274` (installed by `ci-setup.sh`) on the corpus and
+//! on generated programs; `fuzz/` is a cargo-fuzz target; `benches/` measures
+//! throughput.
 
 // Axis loops index several parallel `[f64; 6]` arrays at once; an index
 // reads better there than zipped iterators.

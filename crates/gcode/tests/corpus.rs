@@ -30,6 +30,9 @@ fn every_program_interprets_or_fails_specifically() {
         };
         let src = String::from_utf8_lossy(&bytes).into_owned();
         let mut setup = Setup::default();
+        // Tools 1-99, so tool changes are not what stops a program.
+        let tools: String = (1..100).map(|n| format!("T{n} P{n} Z0 D0\n")).collect();
+        setup.load_tool_table(&tools).expect("tool table");
         if let Some(dir) = path.parent() {
             setup.subroutine_path.push(dir.to_path_buf());
         }

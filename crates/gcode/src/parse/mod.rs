@@ -320,13 +320,14 @@ fn read_word(cur: &mut Cur, block: &mut Block) -> Result<()> {
                 expr::read_real_value(cur)?
             };
             let k = letter_index(c);
-            if block.words[k].is_some() {
+            if block.present & (1 << k) != 0 {
                 return Err(GcodeError::new(
                     ErrorKind::MultipleWords(c.to_ascii_uppercase() as char),
                     span,
                 ));
             }
-            block.words[k] = Some(v);
+            block.words[k] = v;
+            block.present |= 1 << k;
             block.word_col[k] = span.col;
         }
         b'n' => {
