@@ -32,6 +32,8 @@ enum Command {
     Machine(cmd::machine_info::Args),
     /// Preflight a G-code program: every error and every limit violated, with its line.
     Check(cmd::check::Args),
+    /// Plan a G-code program: time-optimal feed under joint and Cartesian limits, with figures.
+    Plan(cmd::plan::Args),
     /// Machine a G-code program on the simulated Hexaglide (or a real one with --port).
     Run(cmd::run::Args),
     /// Interpret a G-code program and print its canonical calls as LinuxCNC's `rs274 -g` does.
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::Machine(args) => cmd::machine_info::run(args),
         Command::Check(args) => cmd::check::run(args),
         Command::Run(args) => cmd::run::run(args),
+        Command::Plan(args) => cmd::plan::run(args),
         Command::Canon(args) => cmd::canon::run(args),
         Command::McuSim(args) => cmd::mcu_sim::run(args),
         Command::Calibrate(args) => cmd::calibrate::run(args),

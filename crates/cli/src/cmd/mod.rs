@@ -9,3 +9,4 @@ pub mod ik;
 pub mod machine_info;
 pub mod run;
 pub mod mcu_sim;
+pub mod plan;
