@@ -305,3 +305,41 @@ fn gain_change_mid_move_does_not_jump() {
     );
     assert!(pos_diff <= 3, "position differs by {pos_diff} counts");
 }
+
+#[test]
+fn duplicated_and_reordered_frames_change_nothing_and_runs_repeat_by_seed() {
+    let cfg = SimConfig::default();
+    let (_, segs) = moves(&cfg, 150.0, 5.0, 2);
+    let faults = LinkFaults::NONE
+        .duplicate(0.02)
+        .delay(0.02, 3_000)
+        .drop(0.01);
+    let run = |faults| {
+        let mut s = session(cfg.clone(), faults, 17);
+        s.link_mut().rig_mut().record_trace();
+        let report = s.run_job(&segs, 30_000_000, |_| {}).expect("job");
+        let (to_mcu, _) = s.link().rig().pipe_stats();
+        let trace = running(s.link().rig().trace())
+            .into_iter()
+            .copied()
+            .collect::<Vec<_>>();
+        (report, to_mcu, trace, s.link().rig().mcu_link_stats())
+    };
+    let (clean, _, clean_trace, _) = run(LinkFaults::NONE);
+    let (a, pipe, a_trace, mcu) = run(faults);
+    assert!(pipe.duplicated > 0 && pipe.delayed > 0, "{pipe:?}");
+    assert!(mcu.duplicates > 0 && mcu.out_of_order > 0, "{mcu:?}");
+    assert_eq!(
+        (a.mcu_received as usize, a.mcu_executed as usize),
+        (segs.len(), segs.len())
+    );
+    assert_eq!(clean.mcu_executed, a.mcu_executed);
+    assert_eq!(a_trace.len(), clean_trace.len());
+    for (x, y) in a_trace.iter().zip(&clean_trace) {
+        assert_eq!((x.traj_time, &x.encoder), (y.traj_time, &y.encoder));
+    }
+    // Same seed, same faults: the same run, frame for frame.
+    let (b, pipe_b, b_trace, _) = run(faults);
+    assert_eq!((a.sender, pipe), (b.sender, pipe_b));
+    assert_eq!(a_trace, b_trace);
+}

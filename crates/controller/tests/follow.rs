@@ -63,3 +63,32 @@ fn follows_a_joint_trajectory_with_bounded_error() {
     }
     assert!(!rig.board().enabled);
 }
+
+/// Friction, a constant disturbance, velocity noise and an op-amp offset at
+/// the drives: the integrator absorbs them and the error stays bounded.
+#[test]
+fn follows_despite_friction_disturbance_noise_and_offset() {
+    let mut cfg = SimConfig::default();
+    for (i, o) in cfg.options.iter_mut().enumerate() {
+        o.friction_mm_s = 2.0;
+        o.disturbance_mm_s = if i % 2 == 0 { 3.0 } else { -3.0 };
+        o.velocity_noise_mm_s = 0.5;
+        o.offset_volts = 0.02; // 1.2 mm/s of drift at "0 V"
+    }
+    let (_, segs) = moves(&cfg, 150.0, 2.0, 1);
+    let mut s = session(cfg.clone(), sim::LinkFaults::NONE, 3);
+    s.link_mut().rig_mut().record_trace();
+    s.run_job(&segs, 10_000_000, |_| {}).expect("job");
+    let trace = s.link().rig().trace();
+    let worst = trace
+        .iter()
+        .filter(|r| r.state == State::Running)
+        .flat_map(|r| (0..6).map(move |i| (r.commanded[i] - r.encoder[i]).abs()))
+        .max()
+        .unwrap_or(i32::MAX);
+    eprintln!("with friction, disturbance, noise and offset: worst following error {worst} counts");
+    // The loop is stiff at kp = 100/s: a velocity error δv settles at
+    // e = δv/kp before the integrator removes it; friction flipping sign at a
+    // reversal plus the disturbance is δv ≤ 2·2 + 3 mm/s → e ≤ 70 counts.
+    assert!(worst <= 70, "following error {worst} counts");
+}
