@@ -35,12 +35,12 @@ fn machine_program(text: &str) -> (Vec<Sample>, job::Outcome) {
 fn circle_r100_at_f1000_has_a_radial_deviation_within_5_um() {
     // G54 puts the work origin at machine (0, 30, −530): the circle's centre.
     let (exec, o) = machine_program("G21 G90 G17 G54 G61\nG0 X100 Y0 Z0\nG3 X100 Y0 I-100 J0 F1000\nM2\n");
-    let on_circle: Vec<f64> = exec
+    // The circle starts where the rapid comes to rest, (100, 30, −530): take everything after.
+    let start = exec
         .iter()
-        .filter(|s| (s.p[2] + 530.0).abs() < 0.01)
-        .map(|s| (s.p[0]).hypot(s.p[1] - 30.0))
-        .filter(|r| (r - 100.0).abs() < 0.05)
-        .collect();
+        .position(|s| (s.p[0] - 100.0).hypot(s.p[1] - 30.0).hypot(s.p[2] + 530.0) < 0.002)
+        .expect("the rapid reaches the circle");
+    let on_circle: Vec<f64> = exec[start..].iter().map(|s| s.p[0].hypot(s.p[1] - 30.0)).collect();
     assert!(on_circle.len() > 1000, "{} samples on the circle", on_circle.len());
     let max = on_circle.iter().copied().fold(f64::MIN, f64::max);
     let min = on_circle.iter().copied().fold(f64::MAX, f64::min);
