@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 
 mod cmd;
 mod machine_arg;
+mod plot;
 
 #[derive(Parser)]
 #[command(
