@@ -154,6 +154,13 @@ pub fn random_poses(
     n: usize,
     rng: &mut ChaCha8Rng,
 ) -> Result<Vec<Pose>, CalibError> {
+    let sane = |(lo, hi): (f64, f64)| lo.is_finite() && hi.is_finite() && lo <= hi;
+    if !(env.tilt.is_finite() && env.tilt >= 0.0 && env.bounds.iter().all(|&b| sane(b))) {
+        // rand's ranges panic on reversed or NaN bounds: refuse them here instead.
+        return Err(CalibError::Option(
+            "the pose envelope needs finite bounds (min ≤ max) and a finite tilt ≥ 0",
+        ));
+    }
     let mut out = Vec::with_capacity(n);
     let tries = 200 * n + 1000;
     for _ in 0..tries {

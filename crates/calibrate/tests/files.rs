@@ -133,3 +133,30 @@ fn too_few_rows_and_unreachable_rows_are_named() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn nonsense_options_are_errors_not_panics() {
+    let base = Hexaglide::default_machine();
+    let mut opt = SimOptions {
+        poses: 5,
+        validation: 1,
+        ..SimOptions::default()
+    };
+    opt.envelope.tilt = f64::NAN;
+    assert!(matches!(simulate(&base, &opt), Err(CalibError::Option(_))));
+    opt.envelope.tilt = 0.1;
+    opt.noise = -1.0;
+    assert!(matches!(simulate(&base, &opt), Err(CalibError::Option(_))));
+    opt.noise = 0.01;
+    opt.perturb = f64::NAN;
+    assert!(simulate(&base, &opt).is_err());
+    let plan = calibrate::PlanOptions {
+        poses: 10,
+        candidates: 5,
+        ..calibrate::PlanOptions::default()
+    };
+    assert!(matches!(
+        calibrate::plan(&base, &plan),
+        Err(CalibError::Option(_))
+    ));
+}
