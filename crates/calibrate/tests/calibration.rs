@@ -85,6 +85,25 @@ fn ranks_per_measurement_model() {
     assert_eq!((s, r, n), (35, 35 + 9, 35 + 9));
 }
 
+/// 60 poses planned by `calibrate::plan` (2000 candidates beyond the working box, ±20°).
+fn planned(model: Model, frame: Frame, tools: &[f64]) -> Vec<(kinematics::Pose, f64)> {
+    let base = Hexaglide::default_machine();
+    calibrate::plan(
+        &base,
+        &calibrate::PlanOptions {
+            model,
+            frame,
+            poses: 60,
+            candidates: 2000,
+            tools: tools.to_vec(),
+            seed: 4,
+            ..calibrate::PlanOptions::default()
+        },
+    )
+    .expect("plan")
+    .poses
+}
+
 fn run(opt: SimOptions, align: bool) -> (Fit, [(f64, f64); 3]) {
     let (base, sim) = campaign(opt.clone());
     let f = fit(&base, &sim.fit, opt.frame).expect("fit");
@@ -152,28 +171,15 @@ fn recovers_a_perturbed_geometry_without_noise() {
 
 #[test]
 fn full_pose_60_poses_10_um() {
-    // 60 D-optimal poses (`plan`: beyond the working box, tilts up to 20°), validated on 200
-    // random poses inside it (±15°).
-    let base = Hexaglide::default_machine();
-    let planned = calibrate::plan(
-        &base,
-        &calibrate::PlanOptions {
-            model: Model::Pose,
-            frame: Frame::Machine,
-            poses: 60,
-            candidates: 2000,
-            seed: 4,
-            ..calibrate::PlanOptions::default()
-        },
-    )
-    .expect("plan");
+    // 60 D-optimal poses, validated on 200 random poses inside the working box (±15°).
+    let planned = planned(Model::Pose, Frame::Machine, &[0.0]);
     let (f, e) = run(
         SimOptions {
             model: Model::Pose,
             frame: Frame::Machine,
             poses: 60,
             validation: 200,
-            planned: Some(planned.poses),
+            planned: Some(planned),
             seed: 1,
             ..SimOptions::default()
         },
@@ -191,6 +197,7 @@ fn full_pose_60_poses_10_um() {
 
 #[test]
 fn position_target_60_poses_10_um() {
+    // Random poses in the working box (the notes' set-up) meet the target too.
     let (_, e) = run(
         SimOptions {
             poses: 60,
@@ -201,16 +208,31 @@ fn position_target_60_poses_10_um() {
         true,
     );
     assert!(e[1].0 <= 0.010 && e[1].1 <= 0.060, "{e:?}");
+    // Planned poses: seeds 1–4 give 3.6 µm mean, ≤ 9.8 µm max.
+    let (_, e) = run(
+        SimOptions {
+            poses: 60,
+            validation: 200,
+            planned: Some(planned(Model::Position, Frame::Instrument, &[0.0])),
+            seed: 1,
+            ..SimOptions::default()
+        },
+        true,
+    );
+    assert!(e[1].0 <= 0.010 && e[1].1 <= 0.060, "{e:?}");
 }
 
 #[test]
 fn two_tool_lengths_target_and_the_tool_axis() {
+    // Planned poses (random ones reach 52.7 µm max on one of four seeds).
+    let tools = [0.0, 200.0];
     let (f, e) = run(
         SimOptions {
             poses: 60,
             validation: 200,
-            tools: vec![0.0, 200.0],
-            seed: 23,
+            tools: tools.to_vec(),
+            planned: Some(planned(Model::Position, Frame::Instrument, &tools)),
+            seed: 1,
             ..SimOptions::default()
         },
         true,
@@ -218,7 +240,7 @@ fn two_tool_lengths_target_and_the_tool_axis() {
     assert_eq!(f.identifiability.all_free.2, 37);
     assert!(e[1].1 <= 0.040, "{e:?}");
     // With two tool lengths the spindle axis is calibrated too.
-    assert!(e[2].1 <= 0.060, "{e:?}");
+    assert!(e[2].1 <= 0.040, "{e:?}");
 }
 
 #[test]
