@@ -135,7 +135,7 @@ impl SegmentQueue {
     /// Takes the oldest segment.
     pub fn pop(&mut self) -> Option<Queued> {
         let s = self.q.pop_front()?;
-        self.queued_ticks -= s.duration;
+        self.queued_ticks = self.queued_ticks.saturating_sub(s.duration); // the sum saturates on absurd durations
         Some(s)
     }
 }
