@@ -324,11 +324,11 @@ fn fmt_errors(label: &str, e: &RowErrors) -> String {
 fn report(f: &Fit, file: &Path, validation: Option<&(RowErrors, RowErrors)>) -> String {
     let id = &f.identifiability;
     let mut s = format!(
-        "calibration: {} model, {} rows from {}, frame {:?}\n",
+        "calibration: {} model, {} rows from {}, {} frame\n",
         id.model,
         id.poses,
         file.display(),
-        f.setup.frame
+        format!("{:?}", f.setup.frame).to_lowercase()
     );
     s += &format!(
         "identifiability: rank {} of {} unknowns ({} structural + {} extras); O1 {:.4}; \
@@ -473,11 +473,11 @@ fn simulate(a: SimArgs) -> miette::Result<ExitCode> {
         }
     };
     let header = format!(
-        "hexaglide calibrate simulate: {} model, frame {:?}, perturbation ±{} mm on every \
+        "hexaglide calibrate simulate: {} model, {} frame, perturbation ±{} mm on every \
          parameter, noise σ {} µm (encoders {} µm), seed {}, machine {}\n\
          columns: q1 … q6 (mm), observation, tool length (mm)",
         a.model.model().name(),
-        opt.frame,
+        format!("{:?}", opt.frame).to_lowercase(),
         a.perturb,
         a.noise,
         a.encoder_noise,
