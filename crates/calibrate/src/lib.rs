@@ -13,9 +13,10 @@
 //!
 //! Decision: gauge freedoms are removed by holding parameters at their nominal values (S2x,
 //! S2y, S2z, S3z, B2x, B3z, B5z as DESIGN.md §2 says), and the SVD then *checks* that the rest
-//! is identifiable. Rejected: truncating the SVD inside the optimiser (Besnard & Khalil 2001
-//! drop unidentifiable directions silently), which would call an unidentifiable set-up
-//! "converged"; here it is an error that says what cannot be seen.
+//! is identifiable. Rejected: eliminating unidentifiable directions automatically inside the
+//! optimiser (a truncated SVD, or the QR elimination of Besnard & Khalil 2001 run unattended),
+//! which would call an unidentifiable set-up "converged"; here it is an error that says what
+//! cannot be seen.
 
 mod align;
 mod error;
