@@ -5,8 +5,8 @@
 //! `check_pose` passes, each paired with every tool length) and the selection. O1 =
 //! (σ₁⋯σ_n)^{1/n}/√N is a monotone function of det(JᵀJ) for fixed N, so maximising O1 is
 //! D-optimal design (O1 of Borm & Menq 1991 is det(JᵀJ)^{1/2n}/√N): a greedy sequential
-//! build-up with the matrix determinant lemma, det(A + J_kᵀJ_k) = det(A)·det(I + J_k·A⁻¹·J_kᵀ), then Fedorov exchange passes that swap a
-//! chosen pose for a candidate while log det rises. Rejected: random restarts, which need many
+//! build-up with the matrix determinant lemma, det(A + J_kᵀJ_k) = det(A)·det(I + J_k·A⁻¹·J_kᵀ),
+//! then Fedorov exchange passes that swap a chosen pose for a candidate while log det rises. Rejected: random restarts, which need many
 //! SVDs for a smaller gain. Tests: `tests/calibration.rs` (planned O1 beats random poses).
 
 use kinematics::{Hexaglide, Pose, Tool};
