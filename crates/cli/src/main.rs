@@ -33,6 +33,8 @@ enum Command {
     Machine(cmd::machine_info::Args),
     /// Preflight a G-code program: every error and every limit violated, with its line.
     Check(cmd::check::Args),
+    /// Joint-space G-code for a 6-axis Cartesian controller, within a TCP tolerance.
+    Convert(cmd::convert::Args),
     /// Plan a G-code program: time-optimal feed under joint and Cartesian limits, with figures.
     Plan(cmd::plan::Args),
     /// Machine a G-code program on the simulated Hexaglide (or a real one with --port).
@@ -52,6 +54,7 @@ fn main() -> ExitCode {
         Command::Fk(args) => cmd::fk::run(args),
         Command::Machine(args) => cmd::machine_info::run(args),
         Command::Check(args) => cmd::check::run(args),
+        Command::Convert(args) => cmd::convert::run(args),
         Command::Run(args) => cmd::run::run(args),
         Command::Plan(args) => cmd::plan::run(args),
         Command::Canon(args) => cmd::canon::run(args),

@@ -4,6 +4,7 @@ mod batch;
 pub mod calibrate;
 pub mod canon;
 pub mod check;
+pub mod convert;
 pub mod fk;
 pub mod ik;
 pub mod machine_info;
