@@ -1,4 +1,4 @@
-//! Prints the `rs274 -g` transcript of a program: `transcript [-t TOOLS] [-v VARS] [--v29] [--count] FILE`.
+//! Prints the `rs274 -g` transcript of a program: `transcript [-t TOOLS] [-v VARS] [--v29] [--count [--repeat N]] FILE`.
 //! A dependency-free stand-in for `hexaglide canon` when working on this crate alone.
 
 use std::process::ExitCode;
@@ -7,6 +7,7 @@ fn main() -> ExitCode {
     let mut setup = gcode::Setup::default();
     let mut file = None;
     let mut count = false;
+    let mut repeat: usize = 1;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -33,6 +34,7 @@ fn main() -> ExitCode {
             }
             "--v29" => setup.compat = gcode::Compat::V2_9,
             "--count" => count = true,
+            "--repeat" => repeat = args.next().and_then(|n| n.parse().ok()).unwrap_or(1),
             _ => file = Some(a),
         }
     }
@@ -52,9 +54,12 @@ fn main() -> ExitCode {
     }
     if count {
         // Interpretation only, for profiling: count the operations.
-        let n = gcode::Interpreter::new(&file, &src, setup)
-            .take_while(Result::is_ok)
-            .count();
+        let mut n = 0;
+        for _ in 0..repeat {
+            n = gcode::Interpreter::new(&file, &src, setup.clone())
+                .take_while(Result::is_ok)
+                .count();
+        }
         println!("{n} operations");
         return ExitCode::SUCCESS;
     }

@@ -273,26 +273,51 @@ fn agrees_with_rs274() {
     // (most of the corpus); GCODE_ORACLE_FULL=1 compares every file.
     let full = std::env::var_os("GCODE_ORACLE_FULL").is_some();
     let mut large = 0;
-    for rel in &files {
-        let path = corpus.join(rel);
-        let Ok(bytes) = std::fs::read(&path) else {
-            continue;
-        };
-        if !full && bytes.len() > 256 * 1024 {
-            large += 1;
-            continue;
-        }
-        let src = String::from_utf8_lossy(&bytes).into_owned();
-        let dir = path.parent().unwrap_or(Path::new("."));
-        let name = path
-            .file_name()
-            .and_then(|n| n.to_str())
-            .unwrap_or_default();
-        match compare_one(&oracle, dir, name, &src, &tools_text) {
-            Verdict::Same => same += 1,
-            Verdict::Unsupported(_) => unsupported += 1,
-            Verdict::Timeout => timeouts += 1,
-            Verdict::Differ(d) => {
+    // Two workers: rs274 runs are separate processes, and the machine has two cores.
+    let verdicts: Vec<(String, Option<Verdict>)> = std::thread::scope(|scope| {
+        let chunks: Vec<&[String]> = files.chunks(files.len().div_ceil(2).max(1)).collect();
+        let workers: Vec<_> = chunks
+            .into_iter()
+            .map(|chunk| {
+                let (oracle, corpus, tools_text) = (&oracle, &corpus, &tools_text);
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|rel| {
+                            let path = corpus.join(rel);
+                            let Ok(bytes) = std::fs::read(&path) else {
+                                return (rel.clone(), None);
+                            };
+                            if !full && bytes.len() > 256 * 1024 {
+                                return (rel.clone(), None);
+                            }
+                            let src = String::from_utf8_lossy(&bytes).into_owned();
+                            let dir = path.parent().unwrap_or(Path::new("."));
+                            let name = path
+                                .file_name()
+                                .and_then(|n| n.to_str())
+                                .unwrap_or_default();
+                            (
+                                rel.clone(),
+                                Some(compare_one(oracle, dir, name, &src, tools_text)),
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("worker"))
+            .collect()
+    });
+    for (rel, verdict) in verdicts {
+        match verdict {
+            None => large += 1,
+            Some(Verdict::Same) => same += 1,
+            Some(Verdict::Unsupported(_)) => unsupported += 1,
+            Some(Verdict::Timeout) => timeouts += 1,
+            Some(Verdict::Differ(d)) => {
                 if let Some((_, why)) = KNOWN.iter().find(|(k, _)| rel.starts_with(k)) {
                     known += 1;
                     println!("known   {rel}: {why}");
