@@ -71,10 +71,6 @@ impl ControlState {
     pub(crate) fn skipping(&self) -> bool {
         self.skip.is_some()
     }
-
-    pub(crate) fn defining_sub(&self) -> bool {
-        false
-    }
 }
 
 impl Interpreter<'_> {
@@ -270,11 +266,15 @@ impl Interpreter<'_> {
     }
 
     fn pop_loop(&mut self, name: &str, what: &str) -> Result<Loop> {
-        match self.ctl.loops.last() {
-            Some(l) if l.name == name => Ok(self.ctl.loops.pop().unwrap_or_else(|| unreachable!())),
-            _ => Err(self.cerr(ErrorKind::Detailed(format!(
-                "o{name} {what} without a matching start"
-            )))),
+        match self.ctl.loops.pop() {
+            Some(l) if l.name == name => Ok(l),
+            other => {
+                // Not ours: put it back and report the mismatch.
+                self.ctl.loops.extend(other);
+                Err(self.cerr(ErrorKind::Detailed(format!(
+                    "o{name} {what} without a matching start"
+                ))))
+            }
         }
     }
 

@@ -287,9 +287,15 @@ impl Core {
                 self.emit(Op::Dwell(dwell));
                 self.emit(Op::StopSpindle { spindle: 0 });
                 self.cycle_move(false, ax, a, b, clear);
+                // Restart the spindle the way it was turning.
+                let direction = if self.st.spindle_cw {
+                    Direction::Clockwise
+                } else {
+                    Direction::CounterClockwise
+                };
                 self.emit(Op::StartSpindle {
                     spindle: 0,
-                    direction: Direction::Clockwise,
+                    direction,
                 });
             }
             _ => {

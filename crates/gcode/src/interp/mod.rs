@@ -451,9 +451,6 @@ impl<'a> Interpreter<'a> {
         if self.block.o.is_some() || skipping {
             return self.control(line.start);
         }
-        if self.ctl.defining_sub() {
-            return Ok(());
-        }
         if self.block.empty {
             return Ok(());
         }
@@ -506,7 +503,7 @@ impl Core {
             self.comment(&c);
         }
         if let Some(g) = block.g(14) {
-            self.spindle_mode(g, block)?;
+            self.spindle_mode(g)?;
         }
         if let Some(g) = block.g(5) {
             self.feed_mode(g);

@@ -304,11 +304,10 @@ impl Core {
         }
     }
 
-    pub(crate) fn spindle_mode(&mut self, g: u16, block: &Block) -> Result<()> {
+    pub(crate) fn spindle_mode(&mut self, g: u16) -> Result<()> {
         if g == 960 {
             return Err(self.err(ErrorKind::Unsupported("G96 constant surface speed".into())));
         }
-        let _ = block;
         self.emit(Op::SetSpindleMode {
             spindle: 0,
             css_max: 0.0,
