@@ -111,6 +111,48 @@ fn every_example_stays_within_the_tolerance_and_keeps_the_feed() {
         assert_eq!(v.segments, segments(&o));
         assert!(stderr(&o).contains("segments/mm"));
         assert!(text.contains(&format!("(source: {})", p.display())));
+        interprets_in_machine_coordinates(&text, v.segments);
+    }
+}
+
+/// The output is G-code an RS274 interpreter takes as it is: every segment a straight feed in
+/// inverse time, at the written slider positions even under a work offset (G54 is not zero in
+/// the default machine's setup).
+fn interprets_in_machine_coordinates(text: &str, segments: usize) {
+    let m = machine::default_machine();
+    let setup = program::setup(&m, DEFAULT_TOOL_TABLE).unwrap();
+    let mut feeds = Vec::new();
+    let mut inverse_time = false;
+    for c in gcode::Interpreter::new("out.ngc", text, setup) {
+        match c
+            .unwrap_or_else(|e| panic!("the output does not interpret: {e:?}"))
+            .op
+        {
+            gcode::Op::SetFeedMode(mode) => {
+                inverse_time = mode == gcode::canon::FeedMode::InverseTime
+            }
+            gcode::Op::StraightFeed(p) => {
+                assert!(inverse_time);
+                feeds.push(p);
+            }
+            gcode::Op::StraightTraverse(_) | gcode::Op::ArcFeed { .. } => panic!("not a G1"),
+            _ => {}
+        }
+    }
+    assert_eq!(feeds.len(), segments);
+    let first = text.lines().find(|l| l.starts_with("G53 G1 ")).unwrap();
+    let words: Vec<f64> = first
+        .split(' ')
+        .skip(2)
+        .take(6)
+        .map(|w| w[1..].parse().unwrap())
+        .collect();
+    for i in 0..6 {
+        assert!(
+            (feeds[0].0[i] - words[i]).abs() < 1e-9,
+            "{first} vs {:?}",
+            feeds[0]
+        );
     }
 }
 
@@ -124,7 +166,7 @@ fn tool_change_spindle_and_coolant_reach_the_output() {
     assert!(!body.iter().any(|l| l.starts_with("G0")));
     assert!(
         body.iter()
-            .filter(|l| l.starts_with("G1 "))
+            .filter(|l| l.starts_with("G53 G1 "))
             .all(|l| l.contains(" F"))
     );
 }
@@ -157,7 +199,7 @@ fn helix_g91_tilts_and_tool_length_offset() {
     assert!(v.max_deviation <= 0.01, "{v:?}");
     assert!(v.max_angle > 1e-7, "the tilts are measured: {v:?}");
     assert!(text.contains("(tool length 50 mm"));
-    let g1: Vec<&str> = text.lines().filter(|l| l.starts_with("G1 ")).collect();
+    let g1: Vec<&str> = text.lines().filter(|l| l.starts_with("G53 G1 ")).collect();
     assert!(
         g1.iter()
             .all(|l| l.contains(" U") && l.contains(" V") && l.contains(" W"))
@@ -170,8 +212,8 @@ fn helix_g91_tilts_and_tool_length_offset() {
     let (text2, v2, _) = convert_file(&bare, 0.01, &["--axes", "XYZUVW"]);
     assert!(v2.max_deviation <= 0.01);
     assert_ne!(
-        text.lines().filter(|l| l.starts_with("G1 ")).nth(3),
-        text2.lines().filter(|l| l.starts_with("G1 ")).nth(3)
+        text.lines().filter(|l| l.starts_with("G53 G1 ")).nth(3),
+        text2.lines().filter(|l| l.starts_with("G53 G1 ")).nth(3)
     );
 }
 

@@ -22,9 +22,10 @@
 //! Rapids are segmented with the same tolerance (a joint-space straight line can leave the
 //! workspace of a parallel machine) and written as `G1` in `G93` at the machine's rapid rate,
 //! not as `G0`: several controllers move `G0` axes independently (dog-leg rapids), which is
-//! not joint-linear. The output runs in `G61` (exact path), since blending in joint space has
-//! no TCP bound. Tool length offsets are folded into the joints and cancelled (`G49`) on the
-//! target. Does not know the planner, time-optimal feeds or the link.
+//! not joint-linear. Every motion line carries `G53`: slider positions are machine coordinates,
+//! whatever work offsets the target holds. The output runs in `G61` (exact path), since
+//! blending in joint space has no TCP bound. Tool length offsets are folded into the joints and
+//! cancelled (`G49`) on the target. Does not know the planner, time-optimal feeds or the link.
 //! Tests: the `tests` module below and `crates/cli/tests/convert.rs`.
 
 use std::fmt::Write as _;
@@ -218,24 +219,28 @@ pub fn convert(
     let mut st = State::new(m, start);
     w.header(&st);
     let mut it = Interpreter::new(name, text, setup);
+    // The block the last op came from, and the source line last named in a comment.
     let mut last_block = None;
+    let mut named = None;
     while let Some(item) = it.next() {
         let canon = item.map_err(ConvertError::Interpreter)?;
         let span = canon.span;
-        let new_block = last_block != Some((span.file, span.start));
-        if new_block
-            || !matches!(
-                canon.op,
-                Op::FloodOn | Op::FloodOff | Op::MistOn | Op::MistOff
-            )
-        {
+        let block = (span.file, span.line);
+        let coolant = matches!(
+            canon.op,
+            Op::FloodOn | Op::FloodOff | Op::MistOn | Op::MistOff
+        );
+        if last_block != Some(block) || !coolant {
             st.flush_coolant(&mut w);
         }
-        if new_block {
-            last_block = Some((span.file, span.start));
+        last_block = Some(block);
+        // Each source line once, above what it produced (comments speak for themselves).
+        let speaks = matches!(canon.op, Op::Comment(_) | Op::Message(_) | Op::Print(_));
+        if named != Some(block) && span.line > 0 && !speaks {
+            named = Some(block);
             if let Some(line) = it
                 .file_text(span.file as usize)
-                .and_then(|t| t.lines().nth(span.line.saturating_sub(1) as usize))
+                .and_then(|t| t.lines().nth(span.line as usize - 1))
             {
                 w.block_comment(span.line, line);
             }
@@ -280,6 +285,8 @@ pub fn convert(
                 st.ended = true;
             }
             Op::Message(s) => w.line(&format!("(MSG, {})", sanitize(s.trim()))),
+            // The interpreter's own notes on modal changes are not the program's.
+            Op::Comment(s) if s.starts_with("interpreter:") => {}
             Op::Comment(s) | Op::Print(s) => w.line(&format!("({})", sanitize(s.trim()))),
             op => {
                 if let Some(motion) = Motion::of(op, st.at) {
@@ -478,7 +485,8 @@ impl<'a> Writer<'a> {
 
     fn segment(&mut self, q: &Joints, minutes: f64) {
         let l = self.opt.axes.letters();
-        let mut s = String::from("G1");
+        // G53: slider positions are machine coordinates, whatever work offset the target has.
+        let mut s = String::from("G53 G1");
         for i in 0..6 {
             let _ = write!(s, " {}{}", l[i], num(q[i], JOINT_DECIMALS as usize));
         }
@@ -946,6 +954,7 @@ fn parse_output(out: &str, axes: Axes) -> Result<Vec<OutSegment>, VerifyError> {
             match letter {
                 'G' if v == 93.0 => inverse_time = true,
                 'G' if v == 1.0 => g1 = true,
+                'G' if v == 53.0 => {}
                 'G' if v == 0.0 => return Err(err("G0: rapids are written as G1".into())),
                 'G' if v == 94.0 || v == 95.0 => inverse_time = false,
                 'F' => feed = Some(v),
@@ -1205,7 +1214,9 @@ mod tests {
         let words: Vec<&str> = c
             .text
             .lines()
-            .filter(|l| !l.starts_with("(line") && !l.starts_with("G1 ") && !l.starts_with("(hexa"))
+            .filter(|l| {
+                !l.starts_with("(line") && !l.starts_with("G53 G1 ") && !l.starts_with("(hexa")
+            })
             .collect();
         let body = words.join("\n") + "\n";
         let want = [
@@ -1252,7 +1263,11 @@ mod tests {
         let s = setup(&m, DEFAULT_TOOL_TABLE).unwrap();
         let src = "G21 G90 G1 X0 Y0 Z0 F1000\nG91 X50\nG1 Y20 F500\nM2\n";
         let c = convert(&m, "t", src, s.clone(), &opt).unwrap();
-        let g1: Vec<&str> = c.text.lines().filter(|l| l.starts_with("G1 ")).collect();
+        let g1: Vec<&str> = c
+            .text
+            .lines()
+            .filter(|l| l.starts_with("G53 G1 "))
+            .collect();
         assert!(
             g1.iter()
                 .all(|l| l.contains(" U") && l.contains(" W") && !l.contains(" A"))
