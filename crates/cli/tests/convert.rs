@@ -147,12 +147,9 @@ fn interprets_in_machine_coordinates(text: &str, segments: usize) {
         .take(6)
         .map(|w| w[1..].parse().unwrap())
         .collect();
-    for i in 0..6 {
-        assert!(
-            (feeds[0].0[i] - words[i]).abs() < 1e-9,
-            "{first} vs {:?}",
-            feeds[0]
-        );
+    assert_eq!(words.len(), 6, "{first}");
+    for (got, want) in feeds[0].0.iter().zip(&words) {
+        assert!((got - want).abs() < 1e-9, "{first} vs {:?}", feeds[0]);
     }
 }
 
