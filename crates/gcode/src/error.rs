@@ -84,9 +84,40 @@ pub enum ErrorKind {
     #[error("{0}")]
     /// A LinuxCNC semantic error whose message is fixed text.
     Semantic(&'static str),
-    #[error("{0}")]
-    /// A LinuxCNC error whose message carries computed values (arc radii, O-word names).
-    Detailed(String),
+    #[error("{axis} value unspecified in canned cycle")]
+    CycleAxisMissing { axis: char },
+    #[error("R less than {axis} in cycle in {plane} plane")]
+    CycleRBelowBottom { axis: char, plane: &'static str },
+    #[error("Nested subroutine definition: o{0} sub")]
+    NestedSub(String),
+    #[error("o{0}: no matching open block")]
+    NoOpenBlock(String),
+    #[error("o{name} {keyword} without a matching start")]
+    UnmatchedEnd { name: String, keyword: &'static str },
+    #[error("Unable to find subroutine o<{name}> (in {file} or {name}.ngc on the subroutine path)")]
+    SubNotFound { name: String, file: String },
+    #[error("EOF in file:{file} seeking o-word: o{name}")]
+    EofSeeking { file: String, name: String },
+    #[error("Bad character '{0}' used")]
+    BadCharacterUsed(char),
+    #[error("{0} word with no G2, G3, G5, G87, or G10 L1 to use it")]
+    IjkUnused(char),
+    #[error("Cannot put an {0} in canned cycle")]
+    RotaryInCycle(char),
+    #[error("Requested tool {0} not found in the tool table")]
+    ToolNotFound(i32),
+    #[error("{0} requires D word to be a whole number")]
+    DNotInteger(&'static str),
+    #[error("{0} word missing in absolute center arc")]
+    AbsoluteCentreMissing(char),
+    #[error("Zero-radius arc: {0}")]
+    ZeroRadiusArc(ArcReport),
+    #[error("Radius to end of arc differs from radius to start: {0}")]
+    ArcRadiusMismatch(ArcReport),
+    #[error("Cannot assign to read-only parameter #<{0}>")]
+    ReadOnlyNamed(String),
+    #[error("M-code greater than 199: M{0}")]
+    MCodeTooLarge(f64),
     #[error("cannot read file {path}: {reason}")]
     Io { path: String, reason: String },
     #[error("{0}")]
@@ -94,6 +125,49 @@ pub enum ErrorKind {
     Setup(String),
     #[error("program read more than {0} lines (endless loop?)")]
     LineLimit(u64),
+}
+
+/// The geometry LinuxCNC reports for a bad arc: in-plane axis names, start,
+/// centre and end (program units), both radii; `errors` adds abs/rel error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArcReport {
+    pub axes: (char, char),
+    pub start: (f64, f64),
+    pub centre: (f64, f64),
+    pub end: (f64, f64),
+    pub r1: f64,
+    pub r2: f64,
+    /// Print `abs_err`/`rel_err` too (the mismatch message does, zero-radius does not).
+    pub errors: bool,
+}
+
+impl std::fmt::Display for ArcReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (a, b) = self.axes;
+        write!(
+            f,
+            "start=({a}{:.4},{b}{:.4}) center=({a}{:.4},{b}{:.4}) end=({a}{:.4},{b}{:.4}) r1={:.4} r2={:.4}",
+            self.start.0,
+            self.start.1,
+            self.centre.0,
+            self.centre.1,
+            self.end.0,
+            self.end.1,
+            self.r1,
+            self.r2
+        )?;
+        if self.errors {
+            let abs = (self.r1 - self.r2).abs();
+            let rel = abs / self.r1.max(self.r2);
+            write!(
+                f,
+                " abs_err={} rel_err={:.4}%",
+                crate::interp::fmt_g4(abs),
+                rel * 100.0
+            )?;
+        }
+        Ok(())
+    }
 }
 
 impl GcodeError {

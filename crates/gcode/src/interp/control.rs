@@ -203,9 +203,7 @@ impl Interpreter<'_> {
         match (&skip, &kind) {
             (Skip::EndSub(n), OKind::EndSub(_)) if *n == name => self.ctl.skip = None,
             (Skip::EndSub(_), OKind::Sub) => {
-                return Err(self.cerr(ErrorKind::Detailed(format!(
-                    "Nested subroutine definition: o{name} sub"
-                ))));
+                return Err(self.cerr(ErrorKind::NestedSub(name)));
             }
             (Skip::Branch(n), OKind::ElseIf(_)) if *n == name => {
                 // Re-read the line now that it is live, to evaluate its condition.
@@ -258,22 +256,19 @@ impl Interpreter<'_> {
             .loops
             .iter()
             .rposition(|l| l.name == name)
-            .ok_or_else(|| {
-                self.cerr(ErrorKind::Detailed(format!(
-                    "o{name}: no matching open block"
-                )))
-            })
+            .ok_or_else(|| self.cerr(ErrorKind::NoOpenBlock(name.to_owned())))
     }
 
-    fn pop_loop(&mut self, name: &str, what: &str) -> Result<Loop> {
+    fn pop_loop(&mut self, name: &str, what: &'static str) -> Result<Loop> {
         match self.ctl.loops.pop() {
             Some(l) if l.name == name => Ok(l),
             other => {
                 // Not ours: put it back and report the mismatch.
                 self.ctl.loops.extend(other);
-                Err(self.cerr(ErrorKind::Detailed(format!(
-                    "o{name} {what} without a matching start"
-                ))))
+                Err(self.cerr(ErrorKind::UnmatchedEnd {
+                    name: name.to_owned(),
+                    keyword: what,
+                }))
             }
         }
     }
@@ -289,9 +284,10 @@ impl Interpreter<'_> {
             }
             Ok(())
         } else {
-            Err(self.cerr(ErrorKind::Detailed(format!(
-                "o{name} endrepeat without repeat"
-            ))))
+            Err(self.cerr(ErrorKind::UnmatchedEnd {
+                name: name.to_owned(),
+                keyword: "endrepeat",
+            }))
         }
     }
 
@@ -405,9 +401,10 @@ impl Interpreter<'_> {
             }
         }
         let fname = &self.files[file].0;
-        Err(self.cerr(ErrorKind::Detailed(format!(
-            "Unable to find subroutine o<{name}> (in {fname} or {name}.ngc on the subroutine path)"
-        ))))
+        Err(self.cerr(ErrorKind::SubNotFound {
+            name: name.to_owned(),
+            file: fname.clone(),
+        }))
     }
 
     /// A `%` line: the first opens the program, the next ends it.
@@ -420,7 +417,7 @@ impl Interpreter<'_> {
         }
         if !self.ctl.percent_open {
             // Only a program that opened with `%` may close with one.
-            return Err(self.cerr(ErrorKind::Detailed("Bad character '%' used".into())));
+            return Err(self.cerr(ErrorKind::BadCharacterUsed('%')));
         }
         if self.ctl.skip.is_some() || !self.ctl.frames.is_empty() {
             return Err(self.cerr(ErrorKind::Semantic(
@@ -443,9 +440,10 @@ impl Interpreter<'_> {
                 Skip::EndSub(n) | Skip::Branch(n) | Skip::EndIf(n) | Skip::LoopEnd(n) => n.clone(),
             };
             let fname = &self.files[self.file].0;
-            return Err(self.cerr(ErrorKind::Detailed(format!(
-                "EOF in file:{fname} seeking o-word: o{name}"
-            ))));
+            return Err(self.cerr(ErrorKind::EofSeeking {
+                file: fname.clone(),
+                name,
+            }));
         }
         Err(self.cerr(ErrorKind::Semantic(
             "File ended with no percent sign or program end",

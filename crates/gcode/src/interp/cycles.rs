@@ -89,9 +89,7 @@ impl Core {
             None if continuing => None,
             None => {
                 let name = (lc as char).to_ascii_uppercase();
-                return Err(self.err(ErrorKind::Detailed(format!(
-                    "{name} value unspecified in canned cycle"
-                ))));
+                return Err(self.err(ErrorKind::CycleAxisMissing { axis: name }));
             }
         };
         let repeats = match block.word(b'l') {
@@ -140,13 +138,14 @@ impl Core {
         }
         if r < bottom {
             let (n1, n2) = match plane {
-                crate::canon::Plane::XY => ("Z", "XY"),
-                crate::canon::Plane::XZ => ("Y", "XZ"),
-                crate::canon::Plane::YZ => ("X", "YZ"),
+                crate::canon::Plane::XY => ('Z', "XY"),
+                crate::canon::Plane::XZ => ('Y', "XZ"),
+                crate::canon::Plane::YZ => ('X', "YZ"),
             };
-            return Err(self.err(ErrorKind::Detailed(format!(
-                "R less than {n1} in cycle in {n2} plane"
-            ))));
+            return Err(self.err(ErrorKind::CycleRBelowBottom {
+                axis: n1,
+                plane: n2,
+            }));
         }
         self.st.cycle.r = r_word;
         self.st.cycle.bottom = bottom;

@@ -33,7 +33,7 @@ use crate::source::Cursor;
 use crate::span::Span;
 
 pub use control::ControlState;
-pub(crate) use motion::plane_axes;
+pub(crate) use motion::{fmt_g4, plane_axes};
 
 /// Cutter compensation side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -486,9 +486,7 @@ impl Core {
                 }
                 crate::block::Target::Named(name) => {
                     if name.starts_with('_') && self.params.is_readonly(&name) {
-                        return Err(self.err(ErrorKind::Detailed(format!(
-                            "Cannot assign to read-only parameter #<{name}>"
-                        ))));
+                        return Err(self.err(ErrorKind::ReadOnlyNamed(name)));
                     }
                     self.params.set_named(&name, v);
                 }

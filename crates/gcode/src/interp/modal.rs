@@ -124,9 +124,7 @@ pub(crate) fn check_block(core: &Core, block: &Block) -> Result<()> {
         } else {
             'K'
         };
-        return err(ErrorKind::Detailed(format!(
-            "{c} word with no G2, G3, G5, G87, or G10 L1 to use it"
-        )));
+        return err(ErrorKind::IjkUnused(c));
     }
     if block.has(b'l') && !(is_cycle || g0 == Some(100)) {
         return err(ErrorKind::Semantic(
@@ -175,9 +173,7 @@ pub(crate) fn check_block(core: &Core, block: &Block) -> Result<()> {
         } else {
             'c'
         };
-        return err(ErrorKind::Detailed(format!(
-            "Cannot put an {c} in canned cycle"
-        )));
+        return err(ErrorKind::RotaryInCycle(c));
     }
     Ok(())
 }
@@ -346,9 +342,7 @@ impl Core {
         }
         let t = t.round() as i32;
         if t != 0 && self.setup.tool(t).is_none() {
-            return Err(self.err(ErrorKind::Detailed(format!(
-                "Requested tool {t} not found in the tool table"
-            ))));
+            return Err(self.err(ErrorKind::ToolNotFound(t)));
         }
         self.st.selected_tool = Some(t);
         self.emit(Op::SelectTool(t));
@@ -498,8 +492,7 @@ impl Core {
             let d = match block.word(b'd') {
                 Some(d) if d.fract() != 0.0 => {
                     let g = if side == Side::Left { "G41" } else { "G42" };
-                    let msg = format!("{g} requires D word to be a whole number");
-                    return Err(self.err(ErrorKind::Detailed(msg)));
+                    return Err(self.err(ErrorKind::DNotInteger(g)));
                 }
                 Some(d) => d as i32,
                 None => self.st.tool,

@@ -191,18 +191,10 @@ impl Core {
             let o2 = block.word(offsets[a2]);
             if self.st.ijk_absolute {
                 let letter = |i: usize| (offsets[i] as char).to_ascii_uppercase();
-                let v1 = o1.ok_or_else(|| {
-                    self.err(ErrorKind::Detailed(format!(
-                        "{} word missing in absolute center arc",
-                        letter(a1)
-                    )))
-                })?;
-                let v2 = o2.ok_or_else(|| {
-                    self.err(ErrorKind::Detailed(format!(
-                        "{} word missing in absolute center arc",
-                        letter(a2)
-                    )))
-                })?;
+                let v1 =
+                    o1.ok_or_else(|| self.err(ErrorKind::AbsoluteCentreMissing(letter(a1))))?;
+                let v2 =
+                    o2.ok_or_else(|| self.err(ErrorKind::AbsoluteCentreMissing(letter(a2))))?;
                 (v1, v2)
             } else {
                 (cur[a1] + o1.unwrap_or(0.0), cur[a2] + o2.unwrap_or(0.0))
@@ -214,27 +206,23 @@ impl Core {
         let r2 = (c1 - end[a1]).hypot(c2 - end[a2]);
         let names = |i: usize| (b"XYZ"[i]) as char;
         let (n1, n2) = (names(a1), names(a2));
+        let report = |errors: bool| crate::error::ArcReport {
+            axes: (n1, n2),
+            start: (cur[a1], cur[a2]),
+            centre: (c1, c2),
+            end: (end[a1], end[a2]),
+            r1,
+            r2,
+            errors,
+        };
         if r1 < radius_tolerance(self.st.units) || r2 < radius_tolerance(self.st.units) {
-            return Err(self.err(ErrorKind::Detailed(format!(
-                "Zero-radius arc: start=({n1}{:.4},{n2}{:.4}) center=({n1}{:.4},{n2}{:.4}) end=({n1}{:.4},{n2}{:.4}) r1={r1:.4} r2={r2:.4}",
-                cur[a1], cur[a2], c1, c2, end[a1], end[a2]
-            ))));
+            return Err(self.err(ErrorKind::ZeroRadiusArc(report(false))));
         }
         let abs_err = (r1 - r2).abs();
         let rel_err = abs_err / r1.max(r2);
         let tol = spiral_abs_tolerance(self.st.units);
         if abs_err > tol * 100.0 || (rel_err > SPIRAL_RELATIVE_TOLERANCE && abs_err > tol) {
-            return Err(self.err(ErrorKind::Detailed(format!(
-                "Radius to end of arc differs from radius to start: start=({n1}{:.4},{n2}{:.4}) center=({n1}{:.4},{n2}{:.4}) end=({n1}{:.4},{n2}{:.4}) r1={r1:.4} r2={r2:.4} abs_err={} rel_err={:.4}%",
-                cur[a1],
-                cur[a2],
-                c1,
-                c2,
-                end[a1],
-                end[a2],
-                fmt_g4(abs_err),
-                rel_err * 100.0
-            ))));
+            return Err(self.err(ErrorKind::ArcRadiusMismatch(report(true))));
         }
         let rotation = if cw { -turns } else { turns };
         if self.st.feed_mode == FeedMode::InverseTime {

@@ -294,8 +294,7 @@ fn read_word(cur: &mut Cur, block: &mut Block) -> Result<()> {
                 return Err(GcodeError::new(ErrorKind::NonInteger, span));
             }
             if !(0.0..=199.0).contains(&code) {
-                let msg = format!("M-code greater than 199: M{code}");
-                return Err(GcodeError::new(ErrorKind::Detailed(msg), span));
+                return Err(GcodeError::new(ErrorKind::MCodeTooLarge(code), span));
             }
             let code = code as u16;
             let group = m_group(code)
