@@ -122,7 +122,7 @@ impl Default for Config {
             jerk_margin: 0.95,
             orientation_tolerance: 0.002,
             check_step: 5.0,
-            max_repairs: 24,
+            max_repairs: 16,
             filter_factor: 2.0,
         }
     }

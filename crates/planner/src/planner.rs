@@ -25,9 +25,12 @@ use crate::profile::{Raw, State};
 use crate::topp::{CART, GridPoint, Topp, Variant, erode, interval_time};
 
 /// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed.
-const GEOMETRIC_JERK_SHARE: f64 = 0.6;
-/// Smallest repair cap on ṡ² ((mm/s)²): a repaired point is never frozen.
-const REPAIR_FLOOR: f64 = 1e-6;
+const GEOMETRIC_JERK_SHARE: f64 = 0.3;
+/// Smallest repair cap on ṡ²: 10⁻³ of the point's own caps (3 % of its speed), so a repair
+/// that cannot converge slows a stretch down but never freezes it (it is counted instead).
+fn floor(p: &GridPoint) -> f64 {
+    1e-3 * p.x_cart.min(p.x_joint).min(p.x_jerk).min(1e12)
+}
 
 /// Finest grid step near segment ends (mm): dips of the envelope sit at corners, and holding
 /// them for T (`topp::erode`) needs points within ṡ·T of the corner.
@@ -126,6 +129,7 @@ struct Bad {
     t: f64,
     ratio: f64,
     at: Option<(f64, f64)>,
+    jerk: bool,
 }
 
 /// The previous knot's accelerations, for the jerk check.
@@ -241,6 +245,17 @@ impl<'k> Planner<'k> {
         self.out.len()
     }
 
+    /// What the planner holds now: (segments, grid points, raw profile pieces, ready knots).
+    /// Bounded by the look-ahead window, not by the program (`tests/plan.rs`).
+    pub fn buffered(&self) -> (usize, usize, usize, usize) {
+        (
+            self.segs.len() + self.path.out.len(),
+            self.grid.len(),
+            self.raw.pieces.len(),
+            self.out.len(),
+        )
+    }
+
     /// Figures so far (complete after `finish`).
     pub fn stats(&self) -> &Stats {
         &self.stats
@@ -331,6 +346,7 @@ impl<'k> Planner<'k> {
             x_jerk,
             x_repair: f64::INFINITY,
             x_erode: f64::INFINITY,
+            a_scale: 1.0,
             stop: false,
             dwell: 0.0,
             line: seg.line,
@@ -546,7 +562,12 @@ impl<'k> Planner<'k> {
                 let st = self.raw.filtered(t);
                 let (knot, qdd, pdd, ratio) = self.knot(t, st)?;
                 if ratio > 1.0 + 1e-7 {
-                    bad.push(Bad { t, ratio, at: None });
+                    bad.push(Bad {
+                        t,
+                        ratio,
+                        at: None,
+                        jerk: false,
+                    });
                 }
                 if let Some(p) = self.prev {
                     self.check_crossings(p.t, p.s, t, st.s, &mut bad);
@@ -582,7 +603,10 @@ impl<'k> Planner<'k> {
                             if p.s > s + r {
                                 break;
                             }
-                            p.x_repair = p.x_repair.min(x).max(REPAIR_FLOOR);
+                            p.x_repair = p.x_repair.min(x).max(floor(p));
+                            if b.jerk {
+                                p.a_scale = (p.a_scale * 0.8).max(0.05);
+                            }
                         }
                     }
                     // Anything else: lower the raw profile the filter averaged into this knot.
@@ -595,7 +619,7 @@ impl<'k> Planner<'k> {
                             if p.s > hi {
                                 break;
                             }
-                            p.x_repair = p.x_repair.min(x * f).max(REPAIR_FLOOR);
+                            p.x_repair = p.x_repair.min(x * f).max(floor(p));
                         }
                     }
                 }
@@ -671,8 +695,10 @@ impl<'k> Planner<'k> {
             return;
         }
         let (mv, ma) = (self.cfg.velocity_margin, self.cfg.accel_margin);
+        let n = self.grid.len();
         let i0 = self.grid.partition_point(|p| p.s <= sa);
-        for g in &self.grid[i0..] {
+        for i in i0..n {
+            let g = &self.grid[i];
             if g.s > sb {
                 break;
             }
@@ -700,6 +726,7 @@ impl<'k> Planner<'k> {
                     t,
                     ratio: r,
                     at: Some((g.s, 0.9 * mvc.min(x / (r * r)))),
+                    jerk: false,
                 });
             }
         }

@@ -49,6 +49,8 @@ pub(crate) struct State {
     pub s: f64,
     pub v: f64,
     pub a: f64,
+    /// s⃛ = (s̈_r(t) − s̈_r(t−T))/T.
+    pub j: f64,
 }
 
 impl Raw {
@@ -138,12 +140,13 @@ impl Raw {
     /// The filtered state at t (needs the history back to t − T).
     pub fn filtered(&self, t: f64) -> State {
         let w = self.window;
-        let (s1, v1, _, i1) = self.raw(t);
-        let (s0, v0, _, i0) = self.raw(t - w);
+        let (s1, v1, a1, i1) = self.raw(t);
+        let (s0, v0, a0, i0) = self.raw(t - w);
         State {
             s: self.s_b + (i1 - i0) / w,
             v: (s1 - s0) / w,
             a: (v1 - v0) / w,
+            j: (a1 - a0) / w,
         }
     }
 

@@ -36,6 +36,9 @@ pub(crate) struct GridPoint {
     pub x_repair: f64,
     /// Caps from the dip erosion of this window (already include the margin).
     pub x_erode: f64,
+    /// Share of the acceleration rows the envelope may use here (lowered by jerk repairs:
+    /// the filter's s⃛ scales with the spread of s̈, not with the speed).
+    pub a_scale: f64,
     /// A stop here (x = 0), then a dwell of `dwell` s.
     pub stop: bool,
     pub dwell: f64,
@@ -74,6 +77,12 @@ impl Variant {
             Variant::Cartesian => (CART, 1.0),
         }
     }
+    fn scale(&self, p: &GridPoint) -> f64 {
+        match self {
+            Variant::Envelope { .. } => p.a_scale,
+            _ => 1.0,
+        }
+    }
 }
 
 /// One-sided constraint α·u + β·x ≤ γ.
@@ -86,24 +95,33 @@ struct Half {
 
 /// The constraint set of interval i in (u, x_i), written into `buf`; returns the x-only
 /// upper bound from rows with α = 0.
-fn interval(p: &GridPoint, q: &GridPoint, delta: f64, first: usize, c: f64, buf: &mut Vec<Half>) {
+#[allow(clippy::too_many_arguments)]
+fn interval(
+    p: &GridPoint,
+    q: &GridPoint,
+    delta: f64,
+    first: usize,
+    cp: f64,
+    cq: f64,
+    buf: &mut Vec<Half>,
+) {
     buf.clear();
     for k in first..ROWS {
         // At s_i: a·u + b·x.
         let (al, be) = (p.a[k], p.b[k]);
-        buf.push(Half { al, be, ga: c });
+        buf.push(Half { al, be, ga: cp });
         buf.push(Half {
             al: -al,
             be: -be,
-            ga: c,
+            ga: cp,
         });
         // At s_i+1: a′·u + b′·(x + 2Δu).
         let (al, be) = (q.a[k] + 2.0 * delta * q.b[k], q.b[k]);
-        buf.push(Half { al, be, ga: c });
+        buf.push(Half { al, be, ga: cq });
         buf.push(Half {
             al: -al,
             be: -be,
-            ga: c,
+            ga: cq,
         });
     }
 }
@@ -207,7 +225,15 @@ impl Topp {
                 };
                 continue;
             }
-            interval(p, q, delta, first, c, &mut self.half);
+            interval(
+                p,
+                q,
+                delta,
+                first,
+                c * variant.scale(p),
+                c * variant.scale(q),
+                &mut self.half,
+            );
             let h1 = self.hi[i + 1];
             // 0 ≤ x + 2Δu ≤ K_{i+1}.hi
             self.half.push(Half {
@@ -232,7 +258,15 @@ impl Topp {
                 self.x[i + 1] = xi.min(self.hi[i + 1]);
                 continue;
             }
-            interval(p, q, delta, first, c, &mut self.half);
+            interval(
+                p,
+                q,
+                delta,
+                first,
+                c * variant.scale(p),
+                c * variant.scale(q),
+                &mut self.half,
+            );
             let h1 = self.hi[i + 1];
             self.half.push(Half {
                 al: 2.0 * delta,
@@ -322,6 +356,7 @@ mod tests {
                     x_jerk: f64::INFINITY,
                     x_repair: f64::INFINITY,
                     x_erode: f64::INFINITY,
+                    a_scale: 1.0,
                     stop: i == 0 || i == n,
                     dwell: 0.0,
                     line: 1,

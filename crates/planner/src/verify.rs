@@ -39,6 +39,8 @@ pub struct VerifyReport {
     pub fk_failures: u64,
     /// Source line of the largest path deviation.
     pub worst_deviation_line: u32,
+    /// Time (s) of the largest joint jerk ratio.
+    pub worst_jerk_t: f64,
 }
 
 /// Streaming verifier: push the moves and the knots, read the report.
@@ -114,7 +116,7 @@ impl<'k> Verifier<'k> {
             }
             self.next_sample += 1;
             let (q, v, acc) = seg.eval(t);
-            self.sample(q, v, acc, lo, hi, feed_limit, k.line);
+            self.sample(t, q, v, acc, lo, hi, feed_limit, k.line);
         }
     }
 
@@ -126,6 +128,7 @@ impl<'k> Verifier<'k> {
     #[allow(clippy::too_many_arguments)]
     fn sample(
         &mut self,
+        t: f64,
         q: Joints,
         v: Joints,
         acc: Joints,
@@ -184,9 +187,11 @@ impl<'k> Verifier<'k> {
         if n == 4 {
             let d3 = self.hist[3].0 - self.hist[2].0 * 3.0 + self.hist[1].0 * 3.0 - self.hist[0].0;
             for j in 0..6 {
-                r.max_joint_jerk_ratio = r
-                    .max_joint_jerk_ratio
-                    .max(d3[j].abs() / (h * h * h) / self.lim.joint_jerk[j]);
+                let ratio = d3[j].abs() / (h * h * h) / self.lim.joint_jerk[j];
+                if ratio > r.max_joint_jerk_ratio {
+                    r.max_joint_jerk_ratio = ratio;
+                    r.worst_jerk_t = t - 1.5 * h; // the centre of the four samples
+                }
             }
         }
     }

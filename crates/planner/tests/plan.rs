@@ -1,0 +1,235 @@
+//! Planner properties: determinism, streaming with bounded memory, errors that name the line
+//! and the limit, another `Kinematics`, and random polylines that never break a limit.
+
+mod common;
+use common::*;
+use kinematics::{Cartesian, Hexaglide, Pose, Tool};
+use planner::{Config, Corner, Feed, Limits, Move, MoveKind, PlanError, Planner};
+use proptest::prelude::*;
+
+fn zigzag(n: u32) -> Vec<Move> {
+    (1..=n)
+        .map(|i| {
+            let x = -100.0 + 200.0 * ((i % 40) as f64 / 40.0);
+            let y = if i % 2 == 0 { 20.0 } else { -20.0 };
+            g64(
+                g1(
+                    p(x, y, -560.0 + (i % 7) as f64, 0.0, 0.0, (i % 5) as f64),
+                    4000.0,
+                    i,
+                ),
+                0.02,
+                0.0,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn planning_twice_gives_bit_identical_knots() {
+    let moves = zigzag(120);
+    let (a, _) = run(&moves);
+    let (b, _) = run(&moves);
+    assert_eq!(a.knots.len(), b.knots.len());
+    for (x, y) in a.knots.iter().zip(&b.knots) {
+        assert_eq!(x.t.to_bits(), y.t.to_bits());
+        for j in 0..6 {
+            assert_eq!(x.q[j].to_bits(), y.q[j].to_bits());
+            assert_eq!(x.qd[j].to_bits(), y.qd[j].to_bits());
+        }
+    }
+}
+
+#[test]
+fn streams_with_bounded_memory_and_early_first_knot() {
+    let m = Hexaglide::default_machine();
+    let mut pl = Planner::new(&m, Tool::NONE, HOME, Limits::default(), Config::default()).unwrap();
+    let moves = zigzag(3000);
+    let mut first = None;
+    let mut peak = (0, 0, 0);
+    for (i, mv) in moves.iter().enumerate() {
+        pl.push(mv).unwrap();
+        if first.is_none() && pl.ready() > 0 {
+            first = Some(i);
+        }
+        while pl.pop().is_some() {}
+        let (s, g, r, _) = pl.buffered();
+        peak = (peak.0.max(s), peak.1.max(g), peak.2.max(r));
+    }
+    pl.finish().unwrap();
+    let first = first.expect("knots before finish");
+    assert!(first < 10, "first knot after {first} of 3000 moves");
+    // One window: ≤ max_window_points grid points plus what the filter still needs.
+    assert!(
+        peak.1 <= Config::default().max_window_points + 600,
+        "grid {peak:?}"
+    );
+    assert!(peak.0 < 200 && peak.2 < 20_000, "{peak:?}");
+}
+
+#[test]
+fn leaving_the_workspace_names_the_line_and_the_arm() {
+    let moves = [
+        g1(p(0.0, 0.0, -500.0, 0.0, 0.0, 0.0), 3000.0, 7),
+        g1(p(0.0, 700.0, -500.0, 0.0, 0.0, 0.0), 3000.0, 8),
+    ];
+    let m = Hexaglide::default_machine();
+    let Err(err) = planner::plan(
+        &m,
+        Tool::NONE,
+        HOME,
+        &moves,
+        &Limits::default(),
+        &Config::default(),
+    ) else {
+        panic!("a move to y = 700 must leave the workspace");
+    };
+    match &err {
+        PlanError::Workspace {
+            line, violations, ..
+        } => {
+            assert_eq!(*line, 8);
+            assert!(!violations.is_empty());
+        }
+        e => panic!("{e:?}"),
+    }
+    let text = err.to_string();
+    assert!(
+        text.starts_with("line 8:") && text.contains("leaves the workspace"),
+        "{text}"
+    );
+}
+
+#[test]
+fn bad_input_is_an_error_never_a_panic() {
+    let m = Hexaglide::default_machine();
+    let plan = |mv: Move| {
+        planner::plan(
+            &m,
+            Tool::NONE,
+            HOME,
+            &[mv],
+            &Limits::default(),
+            &Config::default(),
+        )
+    };
+    let nan = g1(p(f64::NAN, 0.0, -560.0, 0.0, 0.0, 0.0), 1000.0, 3);
+    assert!(matches!(
+        plan(nan),
+        Err(PlanError::NotFinite { line: 3, .. })
+    ));
+    let zero_feed = g1(p(10.0, 0.0, -560.0, 0.0, 0.0, 0.0), 0.0, 4);
+    assert!(matches!(
+        plan(zero_feed),
+        Err(PlanError::BadFeed { line: 4, .. })
+    ));
+    let off_circle = arc(
+        p(10.0, 0.0, -560.0, 0.0, 0.0, 0.0),
+        [0.0, 5.0, -560.0],
+        true,
+        1,
+        1000.0,
+        5,
+    );
+    assert!(matches!(
+        plan(off_circle),
+        Err(PlanError::BadArc { line: 5, .. })
+    ));
+    let dwell = Move {
+        kind: MoveKind::Dwell { seconds: -1.0 },
+        feed: Feed::Rapid,
+        corner: Corner::ExactStop,
+        line: 6,
+    };
+    assert!(matches!(
+        plan(dwell),
+        Err(PlanError::NotFinite { line: 6, .. })
+    ));
+    let bad = Limits {
+        cart_accel: 0.0,
+        ..Limits::default()
+    };
+    assert!(
+        matches!(
+            Planner::new(&m, Tool::NONE, HOME, bad, Config::default()),
+            Err(PlanError::BadLimits)
+        )
+        .then_some(())
+        .is_some()
+    );
+}
+
+#[test]
+fn identity_kinematics_plans_too() {
+    let k = Cartesian::unlimited();
+    let start = Pose::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let moves = [
+        g1(p(100.0, 0.0, 0.0, 0.0, 0.0, 0.0), 6000.0, 1),
+        g61(g1(p(100.0, 100.0, 0.0, 0.0, 0.0, 0.0), 6000.0, 2)),
+    ];
+    let lim = Limits::default();
+    let plan = planner::plan(&k, Tool::NONE, start, &moves, &lim, &Config::default()).unwrap();
+    let rep = planner::verify_plan(&k, Tool::NONE, start, &moves, &plan.knots, &lim, 0.001);
+    assert_clean("cartesian machine", &plan, &rep, 0.01);
+    // On identity kinematics the Cartesian-only plan respects the joint limits already
+    // (same numbers here would differ, but joints are the axes): no derate below 1 needed
+    // beyond the joint limits' own values.
+    // A 2 s program with a start, a sharp blended corner and a stop: each costs about T.
+    assert!(
+        plan.stats.efficiency() > 0.65,
+        "{}",
+        figures("cartesian", &plan, &rep)
+    );
+}
+
+#[test]
+fn tool_length_is_planned_at_the_tip() {
+    let m = Hexaglide::default_machine();
+    let tool = Tool::new(100.0);
+    let start = HOME.platform_to_tcp(tool); // tip 100 mm below the platform
+    let moves = [
+        g1(p(60.0, 0.0, start.pos.z, 10.0, 0.0, 0.0), 3000.0, 1),
+        g1(p(60.0, 60.0, start.pos.z, 10.0, -10.0, 0.0), 3000.0, 2),
+    ];
+    let lim = Limits::default();
+    let plan = planner::plan(&m, tool, start, &moves, &lim, &Config::default()).unwrap();
+    let rep = planner::verify_plan(&m, tool, start, &moves, &plan.knots, &lim, 0.001);
+    assert_clean("tool 100 mm", &plan, &rep, 0.01);
+}
+
+fn polyline() -> impl Strategy<Value = Vec<Move>> {
+    let point = (
+        -120.0..120.0f64,
+        -120.0..120.0f64,
+        -620.0..-500.0f64,
+        -8.0..8.0f64,
+    );
+    let mv = (
+        point,
+        300.0..15000.0f64,
+        prop_oneof![Just(None), (0.001..0.2f64).prop_map(Some)],
+    );
+    prop::collection::vec(mv, 2..7).prop_map(|v| {
+        v.into_iter()
+            .enumerate()
+            .map(|(i, ((x, y, z, a), f, tol))| {
+                let m = g1(p(x, y, z, a, 0.0, 0.0), f, i as u32 + 1);
+                match tol {
+                    None => g61(m),
+                    Some(t) => g64(m, t, 0.0),
+                }
+            })
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+    #[test]
+    fn random_polylines_never_break_a_limit(moves in polyline()) {
+        let (plan, rep) = run(&moves);
+        let tol = moves.iter().map(|m| match m.corner { Corner::Blend { tolerance: Some(t), .. } => t, _ => 0.0 }).fold(1e-4, f64::max);
+        assert_clean("random polyline", &plan, &rep, tol);
+        prop_assert_eq!(plan.stats.unrepaired, 0);
+    }
+}
