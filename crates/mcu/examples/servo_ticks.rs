@@ -1,6 +1,7 @@
 //! Runs N servo ticks (6 axes, Running) for an instruction count:
-//! `valgrind --tool=callgrind --toggle-collect='*Core*tick*' target/release/examples/servo_ticks 100000`
-//! then instructions per tick = total Ir / N (`callgrind_annotate`).
+//! `cargo build --release -p mcu --example servo_ticks &&
+//! valgrind --tool=callgrind --toggle-collect='mcu::core::Core::tick*' target/release/examples/servo_ticks 100000`
+//! then instructions per tick = "Collected" / N (measured: 91 773 907 / 100 000 ≈ 918 on x86-64).
 
 #[path = "../benches/support/rig.rs"]
 mod rig;
