@@ -123,6 +123,8 @@ pub enum ErrorKind {
     #[error("{0}")]
     /// A malformed tool table, variable file or INI file.
     Setup(String),
+    #[error("expression nested more than {0} deep")]
+    NestingTooDeep(u32),
     #[error("program read more than {0} lines (endless loop?)")]
     LineLimit(u64),
 }

@@ -42,6 +42,21 @@ impl Op {
 /// A real value: number, parameter, `[expression]`, unary function, or a
 /// signed one of those.
 pub(crate) fn read_real_value(cur: &mut Cur) -> Result<f64> {
+    // Recursion is bounded so that hostile input (`[[[[…`, `####…1`) ends in
+    // an error, not a stack overflow.
+    if cur.depth >= MAX_DEPTH {
+        return Err(cur.err(ErrorKind::NestingTooDeep(MAX_DEPTH)));
+    }
+    cur.depth += 1;
+    let v = read_value_inner(cur);
+    cur.depth -= 1;
+    v
+}
+
+/// Deepest nesting of values in one line.
+const MAX_DEPTH: u32 = 256;
+
+fn read_value_inner(cur: &mut Cur) -> Result<f64> {
     match cur.peek() {
         Some(b'[') => read_expression(cur),
         Some(b'#') => read_parameter(cur),
@@ -354,6 +369,7 @@ mod tests {
             i: 0,
             params,
             line: Span::default(),
+            depth: 0,
         };
         let v = super::read_real_value(&mut cur)?;
         assert_eq!(cur.i, b.len(), "trailing input in {s}");
@@ -387,6 +403,19 @@ mod tests {
             assert!((got - want).abs() < 1e-12, "{s}: {got} != {want}");
         }
         assert!((eval("sin[30]", &p).unwrap() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_crash() {
+        let p = Params::default();
+        let deep = format!("{}1{}", "[".repeat(100_000), "]".repeat(100_000));
+        assert_eq!(
+            eval(&deep, &p).unwrap_err().kind,
+            crate::error::ErrorKind::NestingTooDeep(256)
+        );
+        let hashes = format!("{}1", "#".repeat(100_000));
+        assert!(eval(&hashes, &p).is_err());
+        assert!(eval(&"-".repeat(100_000), &p).is_err());
     }
 
     #[test]

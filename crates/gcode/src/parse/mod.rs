@@ -35,6 +35,8 @@ pub(crate) struct Cur<'a> {
     pub i: usize,
     pub params: &'a Params,
     pub line: Span,
+    /// Nesting depth of values being read (brackets, `#`, signs, functions).
+    pub depth: u32,
 }
 
 impl Cur<'_> {
@@ -172,6 +174,7 @@ impl Reader {
             i: 0,
             params,
             line,
+            depth: 0,
         };
         if cur.peek() == Some(b'/') {
             // The block-delete switch is on in `rs274`, so the line is ignored.
