@@ -83,9 +83,13 @@ impl Limits {
 pub struct Config {
     /// Largest path-grid step (mm of path parameter).
     pub grid_step: f64,
-    /// Look-ahead: a window is planned once this much path (mm) is queued; its first half is
-    /// committed. The window always ends at a stop, so any value is safe; shorter is slower.
+    /// Look-ahead: a window is planned once this much path (mm) is queued. The window always
+    /// ends at a stop, so any value is safe; shorter is slower.
     pub lookahead: f64,
+    /// Path (mm) at the end of a window that is planned again with the next one (at least
+    /// half the window is committed): ≥ the stopping distance keeps the commit time-optimal
+    /// (37.5 mm at the default joint limits, notes-planning.md §6).
+    pub reserve: f64,
     /// Most grid points in one window (bounds memory on dense programs).
     pub max_window_points: usize,
     /// Time between output knots (s).
@@ -104,6 +108,9 @@ pub struct Config {
     pub check_step: f64,
     /// Most repair rounds per window before giving up on a residual violation.
     pub max_repairs: usize,
+    /// Compute the bound T*₂ and the derated Cartesian baseline in the same windows (two more
+    /// TOPP-RA passes per window; the controller can switch them off).
+    pub figures: bool,
     /// Jerk-filter window in units of A/J (`Limits::fir_window`): each stop or sharp corner
     /// costs about this window over the bound.
     pub filter_factor: f64,
@@ -113,9 +120,10 @@ impl Default for Config {
     fn default() -> Config {
         Config {
             grid_step: 1.0,
-            lookahead: 100.0,
+            lookahead: 150.0,
+            reserve: 50.0,
             max_window_points: 4096,
-            knot_period: 0.004,
+            knot_period: 0.002,
             servo_period: 0.001,
             velocity_margin: 0.999,
             accel_margin: 0.995,
@@ -124,6 +132,7 @@ impl Default for Config {
             check_step: 5.0,
             max_repairs: 16,
             filter_factor: 2.0,
+            figures: true,
         }
     }
 }

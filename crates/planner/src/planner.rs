@@ -497,9 +497,11 @@ impl<'k> Planner<'k> {
         } else {
             let win = &self.grid[w0..];
             let (s0, s1) = (win[0].s, win[n - 1].s);
-            let mid = s0 + 0.5 * (s1 - s0);
-            let by_s = win.partition_point(|p| p.s <= mid).saturating_sub(1);
-            by_s.min(n / 2).clamp(1, n - 1)
+            // Commit all but the last `reserve` mm (at least half the window): the stop at the
+            // window's end cannot reach back further than a stopping distance.
+            let keep_from = (s1 - self.cfg.reserve).max(s0 + 0.5 * (s1 - s0));
+            let by_s = win.partition_point(|p| p.s <= keep_from).saturating_sub(1);
+            by_s.clamp(1, n - 1)
         };
         if self.stats.windows == 1 && self.grid[w0].dwell > 0.0 {
             self.raw.push(self.grid[w0].dwell, 0.0, 0.0);
@@ -517,14 +519,17 @@ impl<'k> Planner<'k> {
             g.x_erode = f64::INFINITY;
         }
         self.topp.solve(&self.grid[w0..], variant, self.x0);
-        erode(&mut self.grid[w0..], &self.topp.x, w);
+        let mut resolve = erode(&mut self.grid[w0..], &self.topp.x, w);
         let mut round = 0;
         let mut bad: Vec<Bad> = Vec::new();
         let mut commit;
         let mut knot_commit;
         let mut prev_commit;
         loop {
-            self.topp.solve(&self.grid[w0..], variant, self.x0);
+            if resolve {
+                self.topp.solve(&self.grid[w0..], variant, self.x0);
+            }
+            resolve = true;
             // Raw profile of the whole window; knots are checked up to T past the commit point
             // (their filter window reaches back into raw committed now) but only emitted up to it.
             commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
@@ -639,6 +644,35 @@ impl<'k> Planner<'k> {
         let dwell: f64 = self.grid[w0 + 1..=w0 + kc].iter().map(|g| g.dwell).sum();
         self.stats.dwell_s += dwell;
         // The bound and the Cartesian-only plan, on the same grid and window.
+        if self.cfg.figures {
+            self.figures(kc, n, dwell);
+        }
+        self.w0 += kc;
+        if last {
+            self.final_standstill();
+        }
+        // Keep the raw history the filter still needs, the grid points and segments the
+        // filtered motion has not passed yet.
+        let t_next = self.next_knot as f64 * self.cfg.knot_period;
+        self.raw.trim(t_next - w - self.cfg.knot_period);
+        let s_keep = self.prev.map_or(0.0, |p| p.s);
+        let j = self
+            .grid
+            .partition_point(|p| p.s < s_keep)
+            .saturating_sub(1)
+            .min(self.w0);
+        self.grid.drain(0..j);
+        self.extra.drain(0..j);
+        self.w0 -= j;
+        while self.segs.len() > 1 && self.segs[0].s1() < s_keep - 1e-9 {
+            self.segs.pop_front();
+        }
+        Ok(())
+    }
+
+    /// The bound T*₂ and the Cartesian-only plan over the committed part [0, kc] of the window.
+    fn figures(&mut self, kc: usize, n: usize, dwell: f64) {
+        let w0 = self.w0;
         self.aux
             .solve(&self.grid[w0..], Variant::Bound, self.x0_bound);
         self.stats.bound_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
@@ -665,27 +699,6 @@ impl<'k> Planner<'k> {
                 }
             }
         }
-        self.w0 += kc;
-        if last {
-            self.final_standstill();
-        }
-        // Keep the raw history the filter still needs, the grid points and segments the
-        // filtered motion has not passed yet.
-        let t_next = self.next_knot as f64 * self.cfg.knot_period;
-        self.raw.trim(t_next - w - self.cfg.knot_period);
-        let s_keep = self.prev.map_or(0.0, |p| p.s);
-        let j = self
-            .grid
-            .partition_point(|p| p.s < s_keep)
-            .saturating_sub(1)
-            .min(self.w0);
-        self.grid.drain(0..j);
-        self.extra.drain(0..j);
-        self.w0 -= j;
-        while self.segs.len() > 1 && self.segs[0].s1() < s_keep - 1e-9 {
-            self.segs.pop_front();
-        }
-        Ok(())
     }
 
     /// Checks the filtered profile where it crosses grid points between two knots (a blend can

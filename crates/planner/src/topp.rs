@@ -107,6 +107,9 @@ fn interval(
 ) {
     buf.clear();
     for k in first..ROWS {
+        if p.a[k] == 0.0 && p.b[k] == 0.0 && q.a[k] == 0.0 && q.b[k] == 0.0 {
+            continue; // e.g. the angle rows of a move without rotation
+        }
         // At s_i: a·u + b·x.
         let (al, be) = (p.a[k], p.b[k]);
         buf.push(Half { al, be, ga: cp });
@@ -300,7 +303,8 @@ impl Topp {
 /// about T: the filter averages ṡ over T, so a V-shaped dip would be filled in by ≈ A·T/4;
 /// capping the profile at the dip's value over ±0.55·ṡ·T gives it a flat bottom of ≥ T
 /// (plateau edges are dips too). Writes `x_erode`; `x` is a solution on `grid`.
-pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64) {
+pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64) -> bool {
+    let mut changed = false;
     let n = x.len().min(grid.len());
     for j in 0..n {
         let xl = if j > 0 { x[j - 1] } else { f64::INFINITY };
@@ -314,14 +318,17 @@ pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64) {
         let mut i = j;
         while i > 0 && sj - grid[i - 1].s <= r {
             i -= 1;
+            changed |= x[i] > xj;
             grid[i].x_erode = grid[i].x_erode.min(xj);
         }
         let mut i = j + 1;
         while i < n && grid[i].s - sj <= r {
+            changed |= x[i] > xj;
             grid[i].x_erode = grid[i].x_erode.min(xj);
             i += 1;
         }
     }
+    changed
 }
 
 /// Time over Δ with constant s̈ from ṡ² = x0 to x1: 2Δ/(ṡ0 + ṡ1).
