@@ -238,10 +238,7 @@ pub fn convert(
         let speaks = matches!(canon.op, Op::Comment(_) | Op::Message(_) | Op::Print(_));
         if named != Some(block) && span.line > 0 && !speaks {
             named = Some(block);
-            if let Some(line) = it
-                .file_text(span.file as usize)
-                .and_then(|t| t.lines().nth(span.line as usize - 1))
-            {
+            if let Some(line) = block_text(&it, span) {
                 w.block_comment(span.line, line);
             }
         }
@@ -277,10 +274,7 @@ pub fn convert(
             Op::ProgramStop => w.line("M0"),
             Op::OptionalProgramStop => w.line("M1"),
             Op::ProgramEnd => {
-                let line = it
-                    .file_text(span.file as usize)
-                    .and_then(|t| t.lines().nth(span.line.saturating_sub(1) as usize))
-                    .unwrap_or("");
+                let line = block_text(&it, span).unwrap_or("");
                 w.line(if has_m30(line) { "M30" } else { "M2" });
                 st.ended = true;
             }
@@ -308,6 +302,13 @@ pub fn convert(
         text: w.out,
         stats: st.stats,
     })
+}
+
+/// The source text of a block (its span covers the whole line): by offset, not by counting
+/// lines, which would make long programs quadratic.
+fn block_text<'t>(it: &'t Interpreter<'_>, span: Span) -> Option<&'t str> {
+    it.file_text(span.file as usize)?
+        .get(span.start..span.start + span.len)
 }
 
 fn check_options(opt: &Options) -> Result<(), ConvertError> {
@@ -587,8 +588,9 @@ impl State {
         // Rotary-only moves take F in degrees per minute, as in LinuxCNC.
         let path = if len > 1e-9 { len } else { abc };
         match self.feed_mode {
-            FeedMode::UnitsPerMinute => Ok(path / self.feed),
-            FeedMode::InverseTime => Ok(1.0 / self.feed),
+            // In G93 the interpreter already reports the rate as length × F (mm/min), as
+            // LinuxCNC's inverse_time_rate_straight/arc do: the same division holds.
+            FeedMode::UnitsPerMinute | FeedMode::InverseTime => Ok(path / self.feed),
             FeedMode::UnitsPerRev => {
                 if self.rpm > 0.0 {
                     Ok(path / (self.feed * self.rpm))
@@ -1278,6 +1280,19 @@ mod tests {
         let want = (30.0f64.hypot(30.0) + 50.0) / 1000.0 + 20.0 / 500.0;
         assert!((v.output_minutes - want).abs() < 1e-9, "{v:?}");
         assert!(v.max_deviation <= 0.01);
+    }
+
+    #[test]
+    fn feed_modes_g95_g93_and_rotary_only() {
+        // From G54 zero: 10 mm at 0.1 mm/rev × 1000 rpm, one G93 move of 1/4 min, then 30°
+        // of A alone at 600 °/min.
+        let (c, v) = within(
+            "G21 G90 G1 X0 Y0 Z0 F1000\nS1000 M3\nG95 G1 X10 F0.1\nG93 G1 Y10 F4\nG94 G1 A30 F600\nM2\n",
+            0.01,
+        );
+        let want = 30.0f64.hypot(30.0) / 1000.0 + 10.0 / 100.0 + 0.25 + 30.0 / 600.0;
+        assert!((v.output_minutes - want).abs() < 1e-9, "{v:?}");
+        assert!(c.stats.segments >= 4);
     }
 
     #[test]
