@@ -109,3 +109,27 @@ fn a_pulled_cable_stops_the_run_with_a_fault() {
     assert_eq!(r["completed"], false);
     assert!(!r["faults"].as_array().unwrap().is_empty(), "{r}");
 }
+
+#[test]
+fn ctrl_c_holds_on_the_path_then_aborts() {
+    let report = tmp("interrupt.json");
+    let child = Command::new(env!("CARGO_BIN_EXE_hexaglide"))
+        .current_dir(root())
+        .args(["run", "examples/circle_r100_f1000.ngc", "--quiet", "--realtime", "--report", report.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // In real time the program takes 78 s; interrupt it while it cuts.
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["completed"], false);
+    let faults = r["faults"].to_string();
+    assert!(faults.contains("aborted"), "{faults}");
+    // The stop followed the programmed path.
+    assert!(num(&r, "contour_error_max_um") <= 10.0, "{r}");
+    assert!(num(&r, "cycle_time_s") < 20.0, "{r}");
+}

@@ -221,7 +221,7 @@ impl<'a, 'k> Trajectory<'a, 'k> {
                 self.close_section();
                 self.planner = None;
                 self.finishing = false;
-                let Some(tool) = self.pending_tool.take() else { return None };
+                let tool = self.pending_tool.take()?;
                 if self.steps_done {
                     return None;
                 }
@@ -271,9 +271,7 @@ impl<'a, 'k> Trajectory<'a, 'k> {
                     }
                 }
             }
-            if self.planner.is_none() {
-                return None;
-            }
+            self.planner.as_ref()?;
         }
     }
 

@@ -95,8 +95,9 @@ impl<'a> Steps<'a> {
 
     fn feed(&self) -> Feed {
         match self.feed_mode {
-            FeedMode::InverseTime => Feed::InverseTime(self.feed),
-            FeedMode::UnitsPerMinute => Feed::PerMinute(self.feed),
+            // In G93 the interpreter has already turned F into length·F per minute for each
+            // move (as LinuxCNC's canon does), so the move takes 1/F minutes at that rate.
+            FeedMode::InverseTime | FeedMode::UnitsPerMinute => Feed::PerMinute(self.feed),
             // G95: mm per revolution at the programmed spindle speed.
             FeedMode::UnitsPerRev => Feed::PerMinute(self.feed * self.rpm),
         }
@@ -213,7 +214,8 @@ mod tests {
         assert_eq!(moves[1].corner, Corner::Blend { tolerance: Some(0.05), merge: 0.05 });
         let MoveKind::Arc { normal, turns, .. } = moves[1].kind else { panic!() };
         assert_eq!((normal.z, turns), (-1.0, 1), "G2 turns clockwise: normal −Z");
-        assert_eq!(moves[2].feed, Feed::InverseTime(2.0));
+        // G93 F2 over 20 mm: the interpreter's canon rate is 40 mm/min, half a minute.
+        assert_eq!(moves[2].feed, Feed::PerMinute(40.0));
         assert!(s.contains(&Step::Event { line: 6, event: Event::Spindle { rpm: 1000.0, clockwise: true } }));
         assert!(s.contains(&Step::Event { line: 8, event: Event::SpindleOff }));
         assert_eq!(s.last(), Some(&Step::Event { line: 9, event: Event::ProgramEnd }));

@@ -81,7 +81,8 @@ fn disconnect_stops_on_the_path_then_latches_link_lost() {
             }
         })
         .expect_err("the job cannot finish without a link");
-    assert!(matches!(err, SessionError::Timeout { .. }), "{err}");
+    // The host notices the silence itself, well after the MCU has stopped on its own.
+    assert!(matches!(err, SessionError::LinkSilent { .. }), "{err}");
     let rig = s.link().rig();
     let trace = rig.trace();
     let stop = trace

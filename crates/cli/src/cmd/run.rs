@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
 use controller::job::{self, Monitor, Outcome, Trajectory};
@@ -12,7 +13,7 @@ use controller::program::{self, Program};
 use controller::{hardware, preflight};
 use indicatif::{ProgressBar, ProgressStyle};
 use machine::Machine;
-use protocol::{Msg, PerAxis};
+use protocol::{Msg, PerAxis, State};
 use sim::{Injection, LinkFaults, Rig};
 
 use crate::cmd::check::{problem_report, tool_table};
@@ -57,6 +58,27 @@ pub struct Args {
     quiet: bool,
 }
 
+/// Ctrl-C presses since the run started (the handler only counts; the run loop acts).
+static INTERRUPTS: AtomicU32 = AtomicU32::new(0);
+
+/// Ctrl-C: the first press is a feed hold — the MCU decelerates along the path — and once the
+/// machine stands the job is aborted; a second press aborts at once (also on the path).
+fn on_interrupt<L: Link>(s: &mut Session<L>, held: &mut bool, pb: &ProgressBar) {
+    let presses = INTERRUPTS.load(Ordering::Relaxed);
+    if presses == 0 {
+        return;
+    }
+    if !*held {
+        *held = true;
+        s.send(Msg::FeedHold);
+        pb.println("feed hold: stopping on the path, then aborting (Ctrl-C again aborts now)");
+    }
+    let standing = s.latest().is_some_and(|t| t.state == State::Holding && t.scale_permille == 0);
+    if presses > 1 || standing {
+        s.abort();
+    }
+}
+
 /// Connects, configures and homes the MCU behind `session`.
 fn bring_up<L: Link>(session: &mut Session<L>, m: &Machine) -> miette::Result<u32> {
     let id = session.connect(2_000_000).map_err(|e| miette::miette!("connecting to the MCU: {e}"))?;
@@ -99,6 +121,7 @@ fn machine_it<L: Link>(
     let mut monitor = Monitor::new(m.kinematics.home_pose());
     let wall = Instant::now();
     let sim_t0 = session.now().0;
+    let mut held = false;
     let result = job::execute(
         session,
         &mut traj,
@@ -109,6 +132,7 @@ fn machine_it<L: Link>(
         |s, mon| {
             let t = mon.last.map_or(0.0, |t| t.traj_time as f64 / tick_hz as f64);
             inject(s, t);
+            on_interrupt(s, &mut held, pb);
             let p = progress.get();
             if let Some(tel) = mon.last {
                 let fe = tel.axes.as_slice().iter().map(|a| a.ferror.unsigned_abs()).max().unwrap_or(0);
@@ -171,6 +195,11 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         );
     }
     let pb = bar(args.quiet, 1);
+    // Without a handler (another one installed, or no terminal) Ctrl-C just ends the process;
+    // the MCU's link watchdog then stops the machine on the path.
+    let _ = ctrlc::set_handler(|| {
+        INTERRUPTS.fetch_add(1, Ordering::Relaxed);
+    });
     let (outcome, record, executed, contour) = match &args.port {
         Some(dev) => {
             let link = SerialLink::open(dev, 115_200).map_err(|e| miette::miette!("{dev}: {e}"))?;

@@ -24,6 +24,10 @@ use super::{Link, LinkError};
 pub const WINDOW: usize = 16;
 /// Silence after which a heartbeat is sent, µs.
 pub const HEARTBEAT_US: u64 = 20_000;
+/// Silence from the MCU (no valid frame) after which a running job is given up as a lost link,
+/// µs. The MCU sends telemetry every few ms and its own watchdog stops the machine on the path
+/// after 100 ms without the host, so by then it stands.
+pub const LINK_SILENCE_US: u64 = 500_000;
 /// Trajectory time queued before `Start`, µs (> the 100 ms stop horizon).
 pub const PREFILL_US: u64 = 300_000;
 
@@ -56,6 +60,16 @@ pub enum SessionError {
         axis: u8,
         /// MCU state.
         state: State,
+    },
+    /// The job was aborted on request ([`Session::abort`]): the MCU stopped on the path and
+    /// dropped the rest of its queue.
+    #[error("aborted: stopped on the path, the rest of the program dropped")]
+    Aborted,
+    /// Nothing valid arrived from the MCU for too long while a job ran.
+    #[error("link lost: nothing from the MCU for {ms} ms (its watchdog stops the machine on the path)")]
+    LinkSilent {
+        /// Silence, ms.
+        ms: u64,
     },
     /// The MCU speaks another protocol version.
     #[error("MCU speaks protocol {mcu}, host {host}")]
@@ -108,6 +122,8 @@ pub struct Session<L: Link> {
     last_tx: Micros,
     pumped_at: Micros,
     stats: SessionStats,
+    aborting: bool,
+    last_rx: Micros,
 }
 
 impl<L: Link> Session<L> {
@@ -125,6 +141,8 @@ impl<L: Link> Session<L> {
             last_tx: Micros(0),
             pumped_at: Micros(0),
             stats: SessionStats::default(),
+            aborting: false,
+            last_rx: Micros(0),
         }
     }
 
@@ -213,6 +231,7 @@ impl<L: Link> Session<L> {
                 Feed::Frame { seq, msg, rest } => {
                     input = rest;
                     self.stats.frames_in += 1;
+                    self.last_rx = now;
                     match msg {
                         Msg::Nak => self.tx.on_nak(seq, now),
                         _ => self.tx.on_ack(seq, now),
@@ -333,6 +352,16 @@ impl<L: Link> Session<L> {
         self.run_stream(segments.iter().copied(), timeout_us, observe)
     }
 
+    /// Ends the running job: the MCU stops on the path (its own jerk-limited ramp), drops the
+    /// rest of its queue and goes idle; the streaming call then returns
+    /// [`SessionError::Aborted`] and sends nothing more.
+    pub fn abort(&mut self) {
+        if !self.aborting {
+            self.aborting = true;
+            self.send(Msg::Abort);
+        }
+    }
+
     /// As [`Session::run_job`], but pulls segments from `source` only as the MCU queue has
     /// room for them, so a program streams while it is still being planned: memory stays
     /// bounded and motion starts after the prefill, not after the whole program.
@@ -342,10 +371,12 @@ impl<L: Link> Session<L> {
         timeout_us: u64,
         observe: impl FnMut(&mut Self),
     ) -> Result<JobReport, SessionError> {
+        self.aborting = false;
         let result = self.stream(source, timeout_us, observe);
         if result.is_err() {
             self.outbox.clear();
         }
+        self.aborting = false;
         result
     }
 
@@ -357,6 +388,7 @@ impl<L: Link> Session<L> {
     ) -> Result<JobReport, SessionError> {
         let mut source = source.peekable();
         let t0 = self.link.now();
+        self.last_rx = t0;
         self.pump_until(timeout_us, "telemetry", |s| s.latest.is_some())?;
         let base = self
             .latest
@@ -369,7 +401,8 @@ impl<L: Link> Session<L> {
         loop {
             let executed = self.latest.map_or(0, |t| t.executed.wrapping_sub(base.1)) as u64;
             // Release segments while the MCU has room for them (2 spare).
-            while source.peek().is_some()
+            while !self.aborting
+                && source.peek().is_some()
                 && self.outbox.is_empty()
                 && (next as u64) < executed + capacity - 2
             {
@@ -390,6 +423,10 @@ impl<L: Link> Session<L> {
                 started = true;
             }
             self.pump(1_000)?;
+            let silent = self.link.now().since(self.last_rx);
+            if started && silent > LINK_SILENCE_US {
+                return Err(SessionError::LinkSilent { ms: silent / 1000 });
+            }
             self.check_rejected()?;
             observe(self);
             if let Some(t) = self.latest {
@@ -399,6 +436,9 @@ impl<L: Link> Session<L> {
                         axis: t.fault_axis,
                         state: t.state,
                     });
+                }
+                if self.aborting && started && t.state == State::Idle && self.settled() {
+                    return Err(SessionError::Aborted);
                 }
                 let done = t.executed.wrapping_sub(base.1) as usize >= next;
                 if started
