@@ -44,6 +44,9 @@ const JOINT_DECIMALS: i32 = 6;
 /// Significant digits of a written inverse-time feed: timing drift stays negligible.
 const FEED_DIGITS: i32 = 10;
 
+/// Longest comment text written.
+const COMMENT_CHARS: usize = 160;
+
 /// Share of the tolerance a segment may use at its check points: the 1 % left covers the
 /// points between them (the deviation is smooth in s; 16 parts miss < 0.5 % of its peak).
 const ACCEPT: f64 = 0.99;
@@ -343,15 +346,18 @@ fn has_m30(line: &str) -> bool {
         || s.match_indices("M030").next().is_some()
 }
 
-/// Text safe inside a G-code comment: no parentheses, one line.
+/// Text safe inside a G-code comment on any controller: no parentheses, one line, ASCII
+/// (Mach3 reads ANSI), at most `COMMENT_CHARS` characters (grblHAL's line buffer is small).
 fn sanitize(s: &str) -> String {
     s.chars()
         .map(|c| match c {
             '(' => '[',
             ')' => ']',
-            '\n' | '\r' => ' ',
-            c => c,
+            '\n' | '\r' | '\t' => ' ',
+            c if c.is_ascii() && !c.is_ascii_control() => c,
+            _ => '?',
         })
+        .take(COMMENT_CHARS)
         .collect()
 }
 
@@ -1336,5 +1342,7 @@ mod tests {
         assert!(has_m30("N100 M30 (end)") && !has_m30("M2 (M30)") && !has_m30("M300"));
         assert_eq!(feed_word(1234.5678901234), "1234.56789");
         assert_eq!(num(-0.0000001, 6), "0");
+        assert_eq!(sanitize("a (b) → c"), "a [b] ? c");
+        assert_eq!(sanitize(&"x".repeat(500)).len(), COMMENT_CHARS);
     }
 }
