@@ -18,11 +18,14 @@
 //! 3. **Jerk** (`profile.rs`): the envelope's s(t) is averaged over a window T = 2A/J (FIR
 //!    kinematic smoothing: Biagiotti & Melchiorri 2012; Tajima & Sencer 2016), which bounds s⃛
 //!    and keeps the path; every stop gets a standstill of T so the averaged motion stops exactly
-//!    there. The averaged profile is checked at every knot against every limit (velocity,
-//!    acceleration, finite-difference jerk; joints and TCP) and the envelope is lowered where it
-//!    fails (`planner.rs`). Cost: about T per stop over the bound (notes-planning.md §6).
-//! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm ending in a stop is planned and
-//!    its first half committed; memory depends on the window, not on the program.
+//!    there, and every dip of the envelope (a corner) is held for T (`topp::erode`) so the
+//!    average cannot overshoot it. The averaged profile is checked at every knot against every
+//!    limit (velocity, acceleration, finite-difference jerk; joints and TCP) and where it crosses
+//!    grid points (speed caps and acceleration rows), and the envelope is lowered where it fails
+//!    (`planner.rs`). Cost: about T per stop or sharp corner over the bound (notes-planning.md §6).
+//! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
+//!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
+//!    window, not on the program (6 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
 //! 5. **Output** (`output.rs`): knots every `knot_period` with exact IK position and velocity of
 //!    every joint; joints follow cubic Hermite segments between them; `verify.rs` samples those
 //!    at the servo period, maps them back by FK and measures everything against the limits and
@@ -30,6 +33,16 @@
 //! 6. **Bound and baseline**, same grid, same windows: T*₂ (all velocity and acceleration
 //!    limits, no jerk — no jerk-limited plan can beat it) and the Cartesian-only plan, derated
 //!    by the one global factor that makes it respect every joint limit.
+//!
+//! # Known limits (measured by `tests/programs.rs` and `examples/throughput.rs`)
+//! - Arcs are not blended: a non-tangent corner next to an arc stops, and a tangent line–arc or
+//!   arc–arc join is taken at the speed where the step of q″·ṡ² is ≤ J × servo period. Programs
+//!   of many short arcs (trochoidal, spirals) therefore run far below the bound.
+//! - Blending every chord corner of dense CAM makes the curvature oscillate; its geometric jerk
+//!   caps the speed (efficiency ≈ 0.6–0.7 where the jerk-free bound ignores it). A smoothing
+//!   spline through CAM points would be the cure.
+//! - The jerk limit is held by the filter window plus checks at knots (2 ms) and grid points;
+//!   a jerk peak shorter than a knot period can pass unchecked (`verify` measures it).
 //!
 //! Rejected: Cartesian planning derated by one global factor so that no slider exceeds its
 //! limit (LinuxCNC with non-trivial kinematics today). It runs the whole program at its worst

@@ -207,8 +207,9 @@ fn resolve(m: &Move, start: &V6, idx: u64, max_feed: f64) -> Result<Prim, PlanEr
             let k_total = rel.dot(&n);
             let plane = rel - n * k_total;
             let r1 = plane.norm();
-            // The interpreter checks the radii; a small residue is spread as a spiral.
-            if (r1 - r0).abs() > 1e-3 * r0.max(1.0) {
+            // The interpreter checks the radii (LinuxCNC accepts 0.05 mm or 0.1 %); a residue
+            // within that is spread as a spiral, so the path still ends where programmed.
+            if (r1 - r0).abs() > 0.05f64.max(1e-3 * r0) {
                 return Err(bad(ArcProblem::RadiusMismatch { start: r0, end: r1 }));
             }
             let mut phi = plane.dot(&v).atan2(plane.dot(&u));
