@@ -252,3 +252,55 @@ fn refuses_with_the_line() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Independent of the library's read-back: the R 100 circle test's output, parsed here, its
+/// segments interpolated joint-linearly and FK'd here, measured against the circle as a set
+/// (radius about the G54 centre and height), with no timing or fraction bookkeeping.
+#[test]
+fn circle_output_stays_on_the_circle() {
+    let (text, _, _) = convert_file(&root().join("examples/circle_r100_f1000.ngc"), 0.01, &[]);
+    let m = machine::default_machine();
+    let kin = &m.kinematics;
+    let (cx, cy, cz) = (m.work_offset.x, m.work_offset.y, m.work_offset.z);
+    let knots: Vec<kinematics::Joints> = text
+        .lines()
+        .filter(|l| l.starts_with("G53 G1 "))
+        .map(|l| {
+            let v: Vec<f64> = l
+                .split(' ')
+                .skip(2)
+                .take(6)
+                .map(|w| w[1..].parse().unwrap())
+                .collect();
+            kinematics::Joints::from_column_slice(&v)
+        })
+        .collect();
+    let tcp = |q: &kinematics::Joints, guess: &kinematics::Pose| {
+        kin.fk(q, guess).expect("FK of a written pose").pose
+    };
+    let on_circle = |p: &kinematics::Pose| {
+        let r = (p.pos.x - cx).hypot(p.pos.y - cy);
+        (r - 100.0).abs().max((p.pos.z - cz).abs())
+    };
+    let mut guess = kin.home_pose();
+    let (mut worst, mut segments): (f64, usize) = (0.0, 0);
+    for pair in knots.windows(2) {
+        let a = tcp(&pair[0], &guess);
+        let b = tcp(&pair[1], &a);
+        guess = b;
+        // Segments of the two turns: both ends on the circle (the plunge and rapids are not).
+        if on_circle(&a) > 1e-5 || on_circle(&b) > 1e-5 {
+            continue;
+        }
+        segments += 1;
+        let mut g = a;
+        for k in 1..32 {
+            let s = k as f64 / 32.0;
+            g = tcp(&(pair[0] + (pair[1] - pair[0]) * s), &g);
+            worst = worst.max(on_circle(&g));
+        }
+    }
+    assert!(segments > 400, "{segments} segments on the circle");
+    assert!(worst <= 0.01, "{worst} mm off the circle");
+    assert!(worst > 0.002, "the tolerance is used: {worst}");
+}
