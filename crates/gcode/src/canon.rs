@@ -164,6 +164,17 @@ pub enum Op {
     Finish,
     /// `(PRINT,…)` text for the operator's terminal; not a machine action.
     Print(String),
+    /// G10 L1/L10 changed a tool-table entry: offsets X Y Z (mm) A B C (deg),
+    /// diameter (mm), lathe angles and orientation.
+    SetToolTableEntry {
+        pocket: i32,
+        tool: i32,
+        offset: Pose,
+        diameter: f64,
+        front_angle: f64,
+        back_angle: f64,
+        orientation: i32,
+    },
 }
 
 /// A motion in the program's own frame and units, as LinuxCNC's canon

@@ -22,6 +22,8 @@ pub struct Printer {
     rotation: f64,
     feed_mode: FeedMode,
     compat: Compat,
+    /// Units tool-table entries are printed in (`Setup::machine_units`).
+    pub machine_units: Units,
 }
 
 /// Result of [`transcript`]: the text and, if the program failed, the error.
@@ -43,6 +45,7 @@ impl Printer {
             rotation: 0.0,
             feed_mode: FeedMode::UnitsPerMinute,
             compat,
+            machine_units: Units::Inch,
         }
     }
 
@@ -269,6 +272,28 @@ impl Printer {
             Op::ProgramEnd => "PROGRAM_END()".into(),
             Op::Finish => "FINISH()".into(),
             Op::Print(_) => String::new(),
+            Op::SetToolTableEntry {
+                pocket,
+                tool,
+                offset: o,
+                front_angle,
+                back_angle,
+                orientation,
+                ..
+            } => {
+                // rs274 prints tool-table values in machine units (its INI units).
+                let k = self.machine_units.mm();
+                format!(
+                    "SET_TOOL_TABLE_ENTRY({pocket}, {tool}, {:.4} {:.4} {:.4} {:.4} {:.4} {:.4} 0.0000 0.0000 0.0000, \
+                     {front_angle:.4}, {back_angle:.4}, {orientation})",
+                    o.0[0] / k,
+                    o.0[1] / k,
+                    o.0[2] / k,
+                    o.0[3],
+                    o.0[4],
+                    o.0[5]
+                )
+            }
         }
     }
 
@@ -316,6 +341,7 @@ impl Printer {
 /// the error (which `rs274` prints on stderr) if the program failed.
 pub fn transcript(name: &str, src: &str, setup: &Setup) -> Transcript {
     let mut printer = Printer::new(setup.compat);
+    printer.machine_units = setup.machine_units;
     let mut text = String::new();
     let mut error = None;
     let mut it = crate::Interpreter::new(name, src, setup.clone());

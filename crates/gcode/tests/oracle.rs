@@ -225,7 +225,11 @@ fn generated(seed: u64) -> String {
             9 => format!("g{}\n", [54, 55, 56][(next() % 3) as usize]),
             10 => format!("g92 x{x:.2} y{y:.2}\n"),
             11 => "g92.1\n".to_owned(),
-            12 => format!("t{} m6\ng43\n", 1 + next() % 9),
+            12 => match next() % 3 {
+                0 => format!("g10 l1 p{} z{:.3}\n", 1 + next() % 9, z / 3.0),
+                1 => format!("g10 l10 p{} z{:.3}\ng43\n", 1 + next() % 9, z),
+                _ => format!("t{} m6\ng43\n", 1 + next() % 9),
+            },
             13 => format!("o100 call [{:.2}] [{:.2}]\n", x / 10.0, y / 10.0),
             14 => {
                 let l = 200 + k; // rs274 wants each O label once per file

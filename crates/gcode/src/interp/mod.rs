@@ -134,6 +134,10 @@ pub(crate) struct Core {
     pub canon_pos: [f64; 6],
     /// Follows the emitted stream for `canon_pos`.
     pub canon: crate::transcript::Printer,
+    /// `rs274`'s pocket-0 copy of the loaded tool's entry: at start the
+    /// table's first tool number with zero offsets, then whatever M6 loads;
+    /// G43 without H and G10 L1 of that tool use it.
+    pub spindle: crate::setup::Tool,
 }
 
 impl Core {
@@ -323,6 +327,7 @@ impl<'a> Interpreter<'a> {
         for (name, v) in &setup.ini_vars {
             params.define_readonly(name, *v);
         }
+        let setup_first_tool = setup.tools.first().map(|t| t.number);
         let mut it = Interpreter {
             files: vec![(name.to_owned(), Cow::Borrowed(text))],
             file: 0,
@@ -339,6 +344,10 @@ impl<'a> Interpreter<'a> {
                 n_digits: 0,
                 canon_pos: [0.0; 6],
                 canon: crate::transcript::Printer::new(Compat::V2_10),
+                spindle: crate::setup::Tool {
+                    number: setup_first_tool.unwrap_or(0),
+                    ..Default::default()
+                },
             },
             ctl: ControlState::default(),
             started: false,

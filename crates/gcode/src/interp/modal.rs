@@ -137,7 +137,11 @@ pub(crate) fn check_block(core: &Core, block: &Block) -> Result<()> {
     if block.has(b'd') && !matches!(block.g(7), Some(410..=421)) {
         return err(ErrorKind::Semantic("D word with no G41 or G42 to use it"));
     }
-    if block.has(b'q') && !matches!(motion, Some(730) | Some(830)) && block.g(13) != Some(640) {
+    if block.has(b'q')
+        && !matches!(motion, Some(730) | Some(830))
+        && block.g(13) != Some(640)
+        && g0 != Some(100)
+    {
         return err(ErrorKind::Semantic(
             "Q word with no G83, G73, G64 or M66 to use it",
         ));
@@ -367,6 +371,7 @@ impl Core {
             self.st.spindle_on = false;
             self.emit(Op::ChangeTool(t));
             self.st.tool = t;
+            self.spindle = self.setup.tool(t).copied().unwrap_or_default();
             self.params.set(crate::params::TOOL_NUMBER, f64::from(t));
         }
         if let Some(m) = block.m(7) {
@@ -541,14 +546,15 @@ impl Core {
                 }
                 o
             }
-            430 => {
-                let h = match block.word(b'h') {
-                    Some(h) if h < 0.0 => return Err(self.err(ErrorKind::NegativeWord('H'))),
-                    Some(h) => h.round() as i32,
-                    None => self.st.tool,
-                };
-                table(self, h)?
-            }
+            430 => match block.word(b'h') {
+                Some(h) if h < 0.0 => return Err(self.err(ErrorKind::NegativeWord('H'))),
+                Some(h) => table(self, h.round() as i32)?,
+                None => {
+                    // The tool in the spindle: rs274's pocket-0 copy of its entry.
+                    let o = self.spindle.offset;
+                    [o[0] * scale, o[1] * scale, o[2] * scale, o[3], o[4], o[5]]
+                }
+            },
             _ => {
                 let h = match block.word(b'h') {
                     Some(h) => h.round() as i32,

@@ -193,10 +193,11 @@ impl Core {
         let l = block.word(b'l').map(f64::round);
         let l = match l {
             Some(v) if v == 2.0 || v == 20.0 => v as u32,
-            Some(v) if v == 1.0 || v == 10.0 || v == 11.0 => {
-                return Err(self.err(ErrorKind::Unsupported(format!(
-                    "G10 L{v} (tool table editing)"
-                ))));
+            Some(v) if v == 1.0 || v == 10.0 => return self.g10_tool(v as u32, block),
+            Some(11.0) => {
+                return Err(self.err(ErrorKind::Unsupported(
+                    "G10 L11 (tool offset relative to G59.3)".into(),
+                )));
             }
             Some(_) => {
                 return Err(self.err(ErrorKind::Semantic(
@@ -291,6 +292,68 @@ impl Core {
             self.emit(Op::Comment(
                 "interpreter: setting coordinate system origin".into(),
             ));
+        }
+        Ok(())
+    }
+
+    /// G10 L1 (set a tool's table entry) and L10 (set its offsets so the
+    /// current point has the given coordinates). Unnamed words keep their
+    /// values; the offset in effect does not change until the next G43.
+    fn g10_tool(&mut self, l: u32, block: &Block) -> Result<()> {
+        let Some(p) = block.word(b'p').filter(|p| *p >= 1.0) else {
+            let msg = if l == 1 {
+                "P value out of range with G10 L1"
+            } else {
+                "P value out of range with G10 L10"
+            };
+            return Err(self.err(ErrorKind::Semantic(msg)));
+        };
+        let number = p.round() as i32;
+        let to_user = 1.0 / self.user_to_program();
+        let (pos, tool_offset) = (self.st.pos, self.st.tool_offset);
+        let Some(tool) = self.setup.tools.iter_mut().find(|t| t.number == number) else {
+            return Err(self.err(ErrorKind::ToolNotFound(number)));
+        };
+        for (i, c) in b"xyzabc".iter().enumerate() {
+            if let Some(v) = block.word(*c) {
+                // L10: offset = where the tool tip is + its offset now − wanted coordinate.
+                let v = if l == 10 {
+                    pos[i] + tool_offset[i] - v
+                } else {
+                    v
+                };
+                tool.offset[i] = if i < 3 { v * to_user } else { v };
+            }
+        }
+        if let Some(r) = block.word(b'r') {
+            tool.diameter = 2.0 * r * to_user;
+        }
+        if let Some(i) = block.word(b'i') {
+            tool.front_angle = i;
+        }
+        if let Some(j) = block.word(b'j') {
+            tool.back_angle = j;
+        }
+        if let Some(q) = block.word(b'q') {
+            tool.orientation = q.round() as i32;
+        }
+        let entry = *tool;
+        let k = self.setup.machine_units.mm();
+        let o = entry.offset;
+        let op = |pocket: i32| Op::SetToolTableEntry {
+            pocket,
+            tool: entry.number,
+            offset: crate::canon::Pose([o[0] * k, o[1] * k, o[2] * k, o[3], o[4], o[5]]),
+            diameter: entry.diameter * k,
+            front_angle: entry.front_angle,
+            back_angle: entry.back_angle,
+            orientation: entry.orientation,
+        };
+        self.emit(op(entry.pocket));
+        if self.spindle.number == entry.number {
+            self.spindle = entry;
+            // rs274 keeps a copy of the loaded tool in pocket 0 and updates it too.
+            self.emit(op(0));
         }
         Ok(())
     }
