@@ -113,6 +113,9 @@ pub struct Stats {
     pub max_deviation: f64,
     /// Forward kinematics evaluated.
     pub fk_evaluations: usize,
+    /// Fastest slider speed the output asks for (mm/s): above the machine's joint velocity
+    /// limit, the target controller slows down and the programmed feed is not kept there.
+    pub max_joint_speed: f64,
 }
 
 impl Stats {
@@ -626,8 +629,11 @@ impl State {
             span,
         };
         let (knots, dev, fk) = seg.run(self.q)?;
+        let mut speed: f64 = 0.0;
         for pair in knots.windows(2) {
-            w.segment(&pair[1].1, (pair[1].0 - pair[0].0) * minutes);
+            let dt = (pair[1].0 - pair[0].0) * minutes;
+            w.segment(&pair[1].1, dt);
+            speed = speed.max((pair[1].1 - pair[0].1).amax() / (dt * 60.0));
         }
         let n = knots.len() - 1;
         let s = &mut self.stats;
@@ -635,6 +641,7 @@ impl State {
         s.segments += n;
         s.fk_evaluations += fk;
         s.max_deviation = s.max_deviation.max(dev);
+        s.max_joint_speed = s.max_joint_speed.max(speed);
         if rapid {
             s.rapid_segments += n;
             s.rapid_mm += motion.length();

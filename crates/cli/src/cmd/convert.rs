@@ -122,7 +122,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
     let s = conv.stats;
     eprintln!(
         "{}: {} segments ({} rapid) over {:.1} mm of path ({:.1} mm feed), {:.3} segments/mm, \
-         max deviation {:.2} µm at the check points (tolerance {} µm)",
+         max deviation {:.2} µm at the check points (tolerance {} µm), fastest slider {:.1} mm/s",
         prog.name,
         s.segments,
         s.rapid_segments,
@@ -130,8 +130,17 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         s.feed_mm,
         s.segments_per_mm(),
         s.max_deviation * 1000.0,
-        opt.tolerance * 1000.0
+        opt.tolerance * 1000.0,
+        s.max_joint_speed
     );
+    let vmax = m.joint_limits.velocity;
+    if s.max_joint_speed > vmax {
+        eprintln!(
+            "warning: the output asks for {:.1} mm/s of slider speed, above the {vmax:.1} mm/s \
+             limit: the controller will slow down there",
+            s.max_joint_speed
+        );
+    }
     if !args.verify {
         return Ok(ExitCode::SUCCESS);
     }
