@@ -39,6 +39,8 @@ enum Command {
     Plan(cmd::plan::Args),
     /// Machine a G-code program on the simulated Hexaglide (or a real one with --port).
     Run(cmd::run::Args),
+    /// Machine programs on the simulator and print the README's results table.
+    Results(cmd::results::Args),
     /// Interpret a G-code program and print its canonical calls as LinuxCNC's `rs274 -g` does.
     Canon(cmd::canon::Args),
     /// Serve a simulated MCU on a pseudo-terminal (prints its path).
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
         Command::Check(args) => cmd::check::run(args),
         Command::Convert(args) => cmd::convert::run(args),
         Command::Run(args) => cmd::run::run(args),
+        Command::Results(args) => cmd::results::run(args),
         Command::Plan(args) => cmd::plan::run(args),
         Command::Canon(args) => cmd::canon::run(args),
         Command::McuSim(args) => cmd::mcu_sim::run(args),

@@ -119,7 +119,10 @@ impl<'a, 'k> Trajectory<'a, 'k> {
     ) -> Result<Trajectory<'a, 'k>, RunError> {
         let kin: &dyn Kinematics = &machine.kinematics;
         let lim = crate::moves::planner_limits(machine);
-        let cfg = Config { servo_period: machine.planner.servo_period, ..Config::default() };
+        let cfg = Config {
+            servo_period: machine.planner.servo_period,
+            ..Config::default()
+        };
         let start = Pose::from_mm_deg(crate::program::start_pose(machine));
         let planner = Planner::new(kin, Tool::NONE, start, lim, cfg)?;
         Ok(Trajectory {
@@ -130,7 +133,10 @@ impl<'a, 'k> Trajectory<'a, 'k> {
             planner: Some(planner),
             finishing: false,
             steps_done: false,
-            sections: vec![Section { t0: 0.0, tool: Tool::NONE }],
+            sections: vec![Section {
+                t0: 0.0,
+                tool: Tool::NONE,
+            }],
             tcp: start,
             last_t: 0.0,
             last_tick: 0,
@@ -147,7 +153,11 @@ impl<'a, 'k> Trajectory<'a, 'k> {
 
     /// The tool in use at program time `t`.
     pub fn tool_at(&self, t: f64) -> Tool {
-        self.sections.iter().rev().find(|s| s.t0 <= t).map_or(Tool::NONE, |s| s.tool)
+        self.sections
+            .iter()
+            .rev()
+            .find(|s| s.t0 <= t)
+            .map_or(Tool::NONE, |s| s.tool)
     }
 
     fn fail(&mut self, e: RunError) {
@@ -181,12 +191,21 @@ impl<'a, 'k> Trajectory<'a, 'k> {
         self.last_t = t;
         self.tcp = k.tcp;
         self.line = k.line;
-        self.progress.set(Progress { line: k.line, planned_t: t, feed: k.feed });
+        self.progress.set(Progress {
+            line: k.line,
+            planned_t: t,
+            feed: k.feed,
+        });
         let r = &mut self.record;
-        r.reference.push(Sample { t, p: [k.tcp.pos.x, k.tcp.pos.y, k.tcp.pos.z] });
+        r.reference.push(Sample {
+            t,
+            p: [k.tcp.pos.x, k.tcp.pos.y, k.tcp.pos.z],
+        });
         r.joints.push((t, k.q, k.qd));
         for i in 0..6 {
-            r.joint_velocity_ratio = r.joint_velocity_ratio.max(k.qd[i].abs() / self.lim.joint_velocity[i]);
+            r.joint_velocity_ratio = r
+                .joint_velocity_ratio
+                .max(k.qd[i].abs() / self.lim.joint_velocity[i]);
         }
         if k.feed_limit > 0.0 {
             r.feed_ratio = r.feed_ratio.max(k.feed / k.feed_limit);
@@ -234,7 +253,10 @@ impl<'a, 'k> Trajectory<'a, 'k> {
                         return None;
                     }
                 }
-                self.sections.push(Section { t0: self.last_t, tool });
+                self.sections.push(Section {
+                    t0: self.last_t,
+                    tool,
+                });
                 self.tcp = start;
                 continue;
             }
@@ -342,20 +364,35 @@ pub struct Monitor {
 impl Monitor {
     /// A monitor starting from `home` (the FK warm start).
     pub fn new(home: Pose) -> Monitor {
-        Monitor { guess: Some(home), ..Monitor::default() }
+        Monitor {
+            guess: Some(home),
+            ..Monitor::default()
+        }
     }
 
     /// Takes one telemetry frame (duplicates, by MCU clock, are ignored).
-    pub fn observe(&mut self, t: &Telemetry, kin: &dyn Kinematics, mm_per_count: f64, tick_hz: f64) {
+    pub fn observe(
+        &mut self,
+        t: &Telemetry,
+        kin: &dyn Kinematics,
+        mm_per_count: f64,
+        tick_hz: f64,
+    ) {
         if self.last.is_some_and(|l| l.clock == t.clock) {
             return;
         }
         self.last = Some(*t);
         let moving = matches!(t.state, State::Running | State::Holding | State::Stopping);
-        let q = Joints::from_fn(|i, _| t.axes.as_slice().get(i).map_or(0.0, |a| a.encoder as f64 * mm_per_count));
+        let q = Joints::from_fn(|i, _| {
+            t.axes
+                .as_slice()
+                .get(i)
+                .map_or(0.0, |a| a.encoder as f64 * mm_per_count)
+        });
         for i in 0..6 {
             if moving && let Some(a) = t.axes.as_slice().get(i) {
-                self.following_error_max[i] = self.following_error_max[i].max((a.ferror as f64 * mm_per_count).abs());
+                self.following_error_max[i] =
+                    self.following_error_max[i].max((a.ferror as f64 * mm_per_count).abs());
             }
         }
         let guess = self.guess.unwrap_or_else(|| kin.home());
@@ -433,7 +470,11 @@ pub fn outcome(
         cycle_time_s: cycle,
         planned_time_s: record.planned_s,
         bound_s: record.bound_s,
-        efficiency: if record.planned_s > 0.0 { record.bound_s / record.planned_s } else { 1.0 },
+        efficiency: if record.planned_s > 0.0 {
+            record.bound_s / record.planned_s
+        } else {
+            1.0
+        },
         derated_cartesian_s: record.derated_s,
         contour_error_max_um: max * 1000.0,
         contour_error_rms_um: rms * 1000.0,
@@ -481,7 +522,10 @@ pub fn executed_tcp(traj: &Trajectory<'_, '_>, monitor: &Monitor) -> Vec<Sample>
         .iter()
         .map(|(t, p)| {
             let tcp = p.platform_to_tcp(traj.tool_at(*t));
-            Sample { t: *t, p: [tcp.pos.x, tcp.pos.y, tcp.pos.z] }
+            Sample {
+                t: *t,
+                p: [tcp.pos.x, tcp.pos.y, tcp.pos.z],
+            }
         })
         .collect()
 }

@@ -88,7 +88,10 @@ impl<'a> Steps<'a> {
             feed_mode: FeedMode::UnitsPerMinute,
             feed: 0.0,
             rpm: 0.0,
-            corner: Corner::Blend { tolerance: None, merge: 0.0 },
+            corner: Corner::Blend {
+                tolerance: None,
+                merge: 0.0,
+            },
             done: false,
         }
     }
@@ -124,17 +127,33 @@ impl<'a> Steps<'a> {
             }
             Op::SetNaivecamTolerance(q) => {
                 if let Corner::Blend { tolerance, .. } = self.corner {
-                    self.corner = Corner::Blend { tolerance, merge: q.max(0.0) };
+                    self.corner = Corner::Blend {
+                        tolerance,
+                        merge: q.max(0.0),
+                    };
                 }
             }
             Op::StraightTraverse(p) => {
                 return Some(Step::Move(Move::rapid(Pose::from_mm_deg(p.0), line)));
             }
             Op::StraightFeed(p) => {
-                let kind = MoveKind::Line { end: Pose::from_mm_deg(p.0) };
-                return Some(Step::Move(Move { kind, feed: self.feed(), corner: self.corner, line }));
+                let kind = MoveKind::Line {
+                    end: Pose::from_mm_deg(p.0),
+                };
+                return Some(Step::Move(Move {
+                    kind,
+                    feed: self.feed(),
+                    corner: self.corner,
+                    line,
+                }));
             }
-            Op::ArcFeed { end, centre, normal, rotation, .. } => {
+            Op::ArcFeed {
+                end,
+                centre,
+                normal,
+                rotation,
+                ..
+            } => {
                 // The planner's arcs turn counter-clockwise about their normal.
                 let sign = if rotation < 0 { -1.0 } else { 1.0 };
                 let kind = MoveKind::Arc {
@@ -143,22 +162,39 @@ impl<'a> Steps<'a> {
                     normal: Vec3::from(normal) * sign,
                     turns: rotation.unsigned_abs().max(1),
                 };
-                return Some(Step::Move(Move { kind, feed: self.feed(), corner: self.corner, line }));
+                return Some(Step::Move(Move {
+                    kind,
+                    feed: self.feed(),
+                    corner: self.corner,
+                    line,
+                }));
             }
             Op::Dwell(seconds) => {
-                let kind = MoveKind::Dwell { seconds: seconds.max(0.0) };
-                return Some(Step::Move(Move { kind, feed: Feed::Rapid, corner: Corner::ExactStop, line }));
+                let kind = MoveKind::Dwell {
+                    seconds: seconds.max(0.0),
+                };
+                return Some(Step::Move(Move {
+                    kind,
+                    feed: Feed::Rapid,
+                    corner: Corner::ExactStop,
+                    line,
+                }));
             }
             Op::UseToolLengthOffset(off) => return Some(Step::Tool(Tool::new(off.0[2]))),
             Op::StartSpindle { direction, .. } => {
-                return ev(Event::Spindle { rpm: self.rpm, clockwise: direction == Direction::Clockwise });
+                return ev(Event::Spindle {
+                    rpm: self.rpm,
+                    clockwise: direction == Direction::Clockwise,
+                });
             }
             Op::StopSpindle { .. } => return ev(Event::SpindleOff),
             Op::FloodOn | Op::MistOn => return ev(Event::Coolant(true)),
             Op::FloodOff | Op::MistOff => return ev(Event::Coolant(false)),
             Op::ChangeTool(t) => return ev(Event::ToolChange(t)),
             Op::Message(m) => return ev(Event::Message(m)),
-            Op::ProgramStop | Op::OptionalProgramStop | Op::PalletShuttle => return ev(Event::ProgramStop),
+            Op::ProgramStop | Op::OptionalProgramStop | Op::PalletShuttle => {
+                return ev(Event::ProgramStop);
+            }
             Op::ProgramEnd | Op::Finish => {
                 self.done = true;
                 return ev(Event::ProgramEnd);
@@ -197,34 +233,73 @@ mod tests {
     fn steps(src: &str) -> Vec<Step> {
         let m = machine::default_machine();
         let setup = crate::program::setup(&m, crate::program::DEFAULT_TOOL_TABLE).unwrap();
-        Steps::new(Interpreter::new("t.ngc", src, setup)).map(|s| s.unwrap()).collect()
+        Steps::new(Interpreter::new("t.ngc", src, setup))
+            .map(|s| s.unwrap())
+            .collect()
     }
 
     #[test]
     fn feeds_corners_and_events() {
-        let s = steps("G21 G90 G54\nG61\nG1 X10 F600\nG64 P0.05\nG2 X20 Y0 I5 J0\nS1000 M3\nG93 G1 X0 F2\nM5\nM2\n");
-        let moves: Vec<&Move> = s.iter().filter_map(|s| if let Step::Move(m) = s { Some(m) } else { None }).collect();
+        let s = steps(
+            "G21 G90 G54\nG61\nG1 X10 F600\nG64 P0.05\nG2 X20 Y0 I5 J0\nS1000 M3\nG93 G1 X0 F2\nM5\nM2\n",
+        );
+        let moves: Vec<&Move> = s
+            .iter()
+            .filter_map(|s| if let Step::Move(m) = s { Some(m) } else { None })
+            .collect();
         assert_eq!(moves.len(), 3);
         assert_eq!(moves[0].corner, Corner::ExactStop);
         assert_eq!(moves[0].feed, Feed::PerMinute(600.0));
         // G54 = (0, 30, −530) from the machine file.
-        let MoveKind::Line { end } = moves[0].kind else { panic!() };
+        let MoveKind::Line { end } = moves[0].kind else {
+            panic!()
+        };
         assert!((end.pos - Vec3::new(10.0, 30.0, -530.0)).amax() < 1e-12);
         // G64 P without Q merges within P too, as LinuxCNC (SET_NAIVECAM_TOLERANCE).
-        assert_eq!(moves[1].corner, Corner::Blend { tolerance: Some(0.05), merge: 0.05 });
-        let MoveKind::Arc { normal, turns, .. } = moves[1].kind else { panic!() };
-        assert_eq!((normal.z, turns), (-1.0, 1), "G2 turns clockwise: normal −Z");
+        assert_eq!(
+            moves[1].corner,
+            Corner::Blend {
+                tolerance: Some(0.05),
+                merge: 0.05
+            }
+        );
+        let MoveKind::Arc { normal, turns, .. } = moves[1].kind else {
+            panic!()
+        };
+        assert_eq!(
+            (normal.z, turns),
+            (-1.0, 1),
+            "G2 turns clockwise: normal −Z"
+        );
         // G93 F2 over 20 mm: the interpreter's canon rate is 40 mm/min, half a minute.
         assert_eq!(moves[2].feed, Feed::PerMinute(40.0));
-        assert!(s.contains(&Step::Event { line: 6, event: Event::Spindle { rpm: 1000.0, clockwise: true } }));
-        assert!(s.contains(&Step::Event { line: 8, event: Event::SpindleOff }));
-        assert_eq!(s.last(), Some(&Step::Event { line: 9, event: Event::ProgramEnd }));
+        assert!(s.contains(&Step::Event {
+            line: 6,
+            event: Event::Spindle {
+                rpm: 1000.0,
+                clockwise: true
+            }
+        }));
+        assert!(s.contains(&Step::Event {
+            line: 8,
+            event: Event::SpindleOff
+        }));
+        assert_eq!(
+            s.last(),
+            Some(&Step::Event {
+                line: 9,
+                event: Event::ProgramEnd
+            })
+        );
     }
 
     #[test]
     fn tool_length_offset_is_a_step() {
         let s = steps("G21 G90 G54\nT2 M6\nG43 H2\nG0 Z10\nM2\n");
         assert!(s.contains(&Step::Tool(Tool::new(50.0))), "{s:?}");
-        assert!(s.contains(&Step::Event { line: 2, event: Event::ToolChange(2) }));
+        assert!(s.contains(&Step::Event {
+            line: 2,
+            event: Event::ToolChange(2)
+        }));
     }
 }

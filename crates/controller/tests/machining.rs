@@ -13,18 +13,42 @@ use sim::{LinkFaults, Rig};
 fn machine_program(text: &str) -> (Vec<Sample>, job::Outcome) {
     let m = machine::default_machine();
     let setup = program::setup(&m, program::DEFAULT_TOOL_TABLE).unwrap();
-    let pre = controller::preflight::check(&m.kinematics, "t.ngc", text, setup.clone(), program::start_pose(&m), Default::default());
+    let pre = controller::preflight::check(
+        &m.kinematics,
+        "t.ngc",
+        text,
+        setup.clone(),
+        program::start_pose(&m),
+        Default::default(),
+    );
     assert!(pre.ok(), "{:?}", pre.problems);
-    let mut s = Session::new(SimLink::new(Rig::new(hardware::sim_config(&m), LinkFaults::NONE, 3)));
+    let mut s = Session::new(SimLink::new(Rig::new(
+        hardware::sim_config(&m),
+        LinkFaults::NONE,
+        3,
+    )));
     let id = s.connect(2_000_000).unwrap();
     let (cfg, axes) = hardware::mcu_config(&m);
     s.configure(cfg, &axes, 2_000_000).unwrap();
-    let home: Vec<i32> = m.kinematics.home_joints().iter().map(|q| (q / m.encoder.resolution).round() as i32).collect();
+    let home: Vec<i32> = m
+        .kinematics
+        .home_joints()
+        .iter()
+        .map(|q| (q / m.encoder.resolution).round() as i32)
+        .collect();
     s.send(Msg::SetPosition(PerAxis::from_slice(&home)));
     s.pump_until(1_000_000, "homing", Session::settled).unwrap();
     let mut traj = Trajectory::new(&m, "t.ngc", text, setup, id.tick_hz).unwrap();
     let mut mon = Monitor::new(m.kinematics.home_pose());
-    let r = job::execute(&mut s, &mut traj, &mut mon, &m.kinematics, m.encoder.resolution, 600_000_000, |_, _| {});
+    let r = job::execute(
+        &mut s,
+        &mut traj,
+        &mut mon,
+        &m.kinematics,
+        m.encoder.resolution,
+        600_000_000,
+        |_, _| {},
+    );
     let exec = job::executed_tcp(&traj, &mon);
     let (o, _) = job::outcome(&traj.record, &mon, &exec, &r);
     assert!(o.completed, "{o:?}");
@@ -34,18 +58,30 @@ fn machine_program(text: &str) -> (Vec<Sample>, job::Outcome) {
 #[test]
 fn circle_r100_at_f1000_has_a_radial_deviation_within_5_um() {
     // G54 puts the work origin at machine (0, 30, −530): the circle's centre.
-    let (exec, o) = machine_program("G21 G90 G17 G54 G61\nG0 X100 Y0 Z0\nG3 X100 Y0 I-100 J0 F1000\nM2\n");
+    let (exec, o) =
+        machine_program("G21 G90 G17 G54 G61\nG0 X100 Y0 Z0\nG3 X100 Y0 I-100 J0 F1000\nM2\n");
     // The circle starts where the rapid comes to rest, (100, 30, −530): take everything after.
     let start = exec
         .iter()
         .position(|s| (s.p[0] - 100.0).hypot(s.p[1] - 30.0).hypot(s.p[2] + 530.0) < 0.002)
         .expect("the rapid reaches the circle");
-    let on_circle: Vec<f64> = exec[start..].iter().map(|s| s.p[0].hypot(s.p[1] - 30.0)).collect();
-    assert!(on_circle.len() > 1000, "{} samples on the circle", on_circle.len());
+    let on_circle: Vec<f64> = exec[start..]
+        .iter()
+        .map(|s| s.p[0].hypot(s.p[1] - 30.0))
+        .collect();
+    assert!(
+        on_circle.len() > 1000,
+        "{} samples on the circle",
+        on_circle.len()
+    );
     let max = on_circle.iter().copied().fold(f64::MIN, f64::max);
     let min = on_circle.iter().copied().fold(f64::MAX, f64::min);
     let f_um = (max - min) * 1000.0;
-    eprintln!("radial deviation F = {f_um:.2} µm over {} samples; contour max {:.2} µm", on_circle.len(), o.contour_error_max_um);
+    eprintln!(
+        "radial deviation F = {f_um:.2} µm over {} samples; contour max {:.2} µm",
+        on_circle.len(),
+        o.contour_error_max_um
+    );
     assert!(f_um <= 5.0, "radial deviation {f_um:.2} µm");
     assert!(o.contour_error_max_um <= 5.0);
 }
@@ -55,6 +91,9 @@ fn straight_lines_of_several_step_sizes_stay_within_5_um() {
     let (_, o) = machine_program(
         "G21 G90 G54 G64 P0.01\nG0 X-100 Y-50 Z0\nG1 X-99 F600\nG1 X-89\nG1 X-39 F2000\nG1 X61 Y50 F3000\nG61 G1 X100\nM2\n",
     );
-    eprintln!("lines: contour max {:.2} µm, RMS {:.2} µm", o.contour_error_max_um, o.contour_error_rms_um);
+    eprintln!(
+        "lines: contour max {:.2} µm, RMS {:.2} µm",
+        o.contour_error_max_um, o.contour_error_rms_um
+    );
     assert!(o.contour_error_max_um <= 5.0, "{o:?}");
 }

@@ -8,6 +8,7 @@ pub mod convert;
 pub mod fk;
 pub mod ik;
 pub mod machine_info;
+pub mod results;
 pub mod run;
 pub mod mcu_sim;
 pub mod plan;

@@ -73,40 +73,53 @@ fn on_interrupt<L: Link>(s: &mut Session<L>, held: &mut bool, pb: &ProgressBar) 
         s.send(Msg::FeedHold);
         pb.println("feed hold: stopping on the path, then aborting (Ctrl-C again aborts now)");
     }
-    let standing = s.latest().is_some_and(|t| t.state == State::Holding && t.scale_permille == 0);
+    let standing = s
+        .latest()
+        .is_some_and(|t| t.state == State::Holding && t.scale_permille == 0);
     if presses > 1 || standing {
         s.abort();
     }
 }
 
 /// Connects, configures and homes the MCU behind `session`.
-fn bring_up<L: Link>(session: &mut Session<L>, m: &Machine) -> miette::Result<u32> {
-    let id = session.connect(2_000_000).map_err(|e| miette::miette!("connecting to the MCU: {e}"))?;
+pub(crate) fn bring_up<L: Link>(session: &mut Session<L>, m: &Machine) -> miette::Result<u32> {
+    let id = session
+        .connect(2_000_000)
+        .map_err(|e| miette::miette!("connecting to the MCU: {e}"))?;
     let (cfg, axes) = hardware::mcu_config(m);
-    session.configure(cfg, &axes, 2_000_000).map_err(|e| miette::miette!("configuring the MCU: {e}"))?;
+    session
+        .configure(cfg, &axes, 2_000_000)
+        .map_err(|e| miette::miette!("configuring the MCU: {e}"))?;
     // The encoders are incremental: declare the sliders to be at the home joints.
     let home = m.kinematics.home_joints();
-    let counts: Vec<i32> = home.iter().map(|q| (q / m.encoder.resolution).round() as i32).collect();
+    let counts: Vec<i32> = home
+        .iter()
+        .map(|q| (q / m.encoder.resolution).round() as i32)
+        .collect();
     session.send(Msg::SetPosition(PerAxis::from_slice(&counts)));
-    session.pump_until(1_000_000, "homing", Session::settled).map_err(|e| miette::miette!("homing: {e}"))?;
+    session
+        .pump_until(1_000_000, "homing", Session::settled)
+        .map_err(|e| miette::miette!("homing: {e}"))?;
     Ok(id.tick_hz)
 }
 
-fn bar(quiet: bool, planned_hint: u64) -> ProgressBar {
+pub(crate) fn bar(quiet: bool, planned_hint: u64) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
     }
     let pb = ProgressBar::new(planned_hint.max(1));
     pb.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] line {prefix:>6} {wide_bar} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] line {prefix:>6} {wide_bar} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     pb
 }
 
 /// Streams the program and measures it; generic over the link.
 #[allow(clippy::too_many_arguments)]
-fn machine_it<L: Link>(
+pub(crate) fn machine_it<L: Link>(
     session: &mut Session<L>,
     m: &Machine,
     prog: &Program,
@@ -115,8 +128,14 @@ fn machine_it<L: Link>(
     pb: &ProgressBar,
     realtime: bool,
     mut inject: impl FnMut(&mut Session<L>, f64),
-) -> miette::Result<(Outcome, job::Record, Vec<controller::evaluate::Sample>, Vec<f64>)> {
-    let mut traj = Trajectory::new(m, &prog.name, &prog.text, setup, tick_hz).map_err(|e| miette::miette!("{e}"))?;
+) -> miette::Result<(
+    Outcome,
+    job::Record,
+    Vec<controller::evaluate::Sample>,
+    Vec<f64>,
+)> {
+    let mut traj = Trajectory::new(m, &prog.name, &prog.text, setup, tick_hz)
+        .map_err(|e| miette::miette!("{e}"))?;
     let progress = traj.progress.clone();
     let mut monitor = Monitor::new(m.kinematics.home_pose());
     let wall = Instant::now();
@@ -130,12 +149,20 @@ fn machine_it<L: Link>(
         m.encoder.resolution,
         24 * 3600 * 1_000_000,
         |s, mon| {
-            let t = mon.last.map_or(0.0, |t| t.traj_time as f64 / tick_hz as f64);
+            let t = mon
+                .last
+                .map_or(0.0, |t| t.traj_time as f64 / tick_hz as f64);
             inject(s, t);
             on_interrupt(s, &mut held, pb);
             let p = progress.get();
             if let Some(tel) = mon.last {
-                let fe = tel.axes.as_slice().iter().map(|a| a.ferror.unsigned_abs()).max().unwrap_or(0);
+                let fe = tel
+                    .axes
+                    .as_slice()
+                    .iter()
+                    .map(|a| a.ferror.unsigned_abs())
+                    .max()
+                    .unwrap_or(0);
                 pb.set_prefix(p.line.to_string());
                 pb.set_position((t * 1000.0) as u64);
                 pb.set_length(((p.planned_t * 1000.0) as u64).max(1));
@@ -166,7 +193,8 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         crate::plot::check_path(path).map_err(|e| miette::miette!("{e}"))?;
     }
     let m = args.machine.load()?;
-    let prog = Program::load(&args.file).map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
+    let prog = Program::load(&args.file)
+        .map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
     let tools = tool_table(&args.tool_table)?;
     let setup = program::setup(&m, &tools).map_err(|e| miette::miette!("tool table: {e}"))?;
 
@@ -182,7 +210,11 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         for p in &rep.problems {
             eprintln!("{:?}", problem_report(p, &prog.text));
         }
-        eprintln!("{}: {} problem(s); nothing moved", prog.name, rep.problems.len() + rep.more);
+        eprintln!(
+            "{}: {} problem(s); nothing moved",
+            prog.name,
+            rep.problems.len() + rep.more
+        );
         return Ok(ExitCode::from(1));
     }
     if !args.quiet {
@@ -208,42 +240,73 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
             machine_it(&mut s, &m, &prog, setup, tick, &pb, false, |_, _| {})?
         }
         None => {
-            let faults = LinkFaults::NONE.bit_error_rate(args.fault_ber).drop(args.fault_drop);
+            let faults = LinkFaults::NONE
+                .bit_error_rate(args.fault_ber)
+                .drop(args.fault_drop);
             let rig = Rig::new(hardware::sim_config(&m), faults, args.seed);
             let mut s = Session::new(SimLink::new(rig));
             let tick = bring_up(&mut s, &m)?;
             let mut pulled = false;
             let at = args.fault_disconnect_at;
-            machine_it(&mut s, &m, &prog, setup, tick, &pb, args.realtime, |s, t| {
-                if let Some(at) = at
-                    && !pulled
-                    && t >= at
-                {
-                    s.link_mut().rig_mut().inject(Injection::Disconnect(true));
-                    pulled = true;
-                }
-            })?
+            machine_it(
+                &mut s,
+                &m,
+                &prog,
+                setup,
+                tick,
+                &pb,
+                args.realtime,
+                |s, t| {
+                    if let Some(at) = at
+                        && !pulled
+                        && t >= at
+                    {
+                        s.link_mut().rig_mut().inject(Injection::Disconnect(true));
+                        pulled = true;
+                    }
+                },
+            )?
         }
     };
     print_summary(&prog.name, &outcome);
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&outcome).map_err(|e| miette::miette!("{e}"))?;
-        std::fs::write(path, json + "\n").map_err(|e| miette::miette!("writing {}: {e}", path.display()))?;
+        std::fs::write(path, json + "\n")
+            .map_err(|e| miette::miette!("writing {}: {e}", path.display()))?;
     }
     if let Some(path) = &args.plot {
-        crate::plot::write_plots(path, &record, &executed, &contour).map_err(|e| miette::miette!("{e}"))?;
+        crate::plot::write_plots(path, &record, &executed, &contour)
+            .map_err(|e| miette::miette!("{e}"))?;
     }
-    Ok(if outcome.completed { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if outcome.completed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 fn print_summary(name: &str, o: &Outcome) {
-    println!("{name}: {}", if o.completed { "completed" } else { "NOT completed" });
+    println!(
+        "{name}: {}",
+        if o.completed {
+            "completed"
+        } else {
+            "NOT completed"
+        }
+    );
     println!(
         "  cycle time        {:.3} s (planned {:.3} s; time-optimal bound {:.3} s, efficiency {:.3}; derated Cartesian {:.3} s)",
         o.cycle_time_s, o.planned_time_s, o.bound_s, o.efficiency, o.derated_cartesian_s
     );
-    println!("  contour error     max {:.2} µm, RMS {:.2} µm", o.contour_error_max_um, o.contour_error_rms_um);
-    let fe: Vec<String> = o.following_error_max_um.iter().map(|x| format!("{x:.1}")).collect();
+    println!(
+        "  contour error     max {:.2} µm, RMS {:.2} µm",
+        o.contour_error_max_um, o.contour_error_rms_um
+    );
+    let fe: Vec<String> = o
+        .following_error_max_um
+        .iter()
+        .map(|x| format!("{x:.1}"))
+        .collect();
     println!("  following error   max per slider [{}] µm", fe.join(", "));
     println!(
         "  utilisation       joint speed {:.1} %, feed {:.1} %",
