@@ -509,7 +509,7 @@ impl PathBuilder {
             rapid: false,
             corner: prev.corner,
             line: next.line,
-            moves: (prev.moves.1, next.moves.0),
+            moves: (prev.moves.0, next.moves.1), // a blend may reach back over a whole merged run
             dwell: None,
         };
         self.emit(&blend, 0.0, blend.len, None);

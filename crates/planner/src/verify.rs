@@ -41,6 +41,8 @@ pub struct VerifyReport {
     pub worst_deviation_line: u32,
     /// Time (s) of the largest joint jerk ratio.
     pub worst_jerk_t: f64,
+    /// Time (s) of the largest path deviation.
+    pub worst_deviation_t: f64,
 }
 
 /// Streaming verifier: push the moves and the knots, read the report.
@@ -168,6 +170,7 @@ impl<'k> Verifier<'k> {
         if dev.is_finite() && dev > r.max_path_deviation_mm {
             r.max_path_deviation_mm = dev;
             r.worst_deviation_line = line;
+            r.worst_deviation_t = t;
         }
         self.hist.push_back((q, p));
         if self.hist.len() > 4 {

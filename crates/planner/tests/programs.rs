@@ -272,3 +272,17 @@ fn inverse_time_feed() {
         plan.stats.duration_s
     );
 }
+
+#[test]
+fn g64_q_on_a_curve_stays_within_p_plus_q() {
+    // Chords of 0.3 mm on a circle of R 20 in XZ: Q 0.03 merges runs whose points stay within
+    // 0.03 mm of the chord; the path must stay within P + Q of the programmed chords.
+    let mut moves = Vec::new();
+    for i in 1..=400 {
+        let a = i as f64 * 0.015;
+        let (x, z) = (20.0 * a.sin(), Z + 20.0 * (1.0 - a.cos()));
+        moves.push(g64(g1(p(x, 0.0, z, 0.0, 0.0, 0.0), 3000.0, i), 0.01, 0.03));
+    }
+    let (plan, rep) = run(&moves);
+    assert_clean("G64 Q on a curve", &plan, &rep, 0.04);
+}
