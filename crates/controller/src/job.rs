@@ -441,6 +441,9 @@ pub struct Outcome {
     pub blocks: u64,
     /// Telemetry frames whose FK failed.
     pub fk_failures: u64,
+    /// Wall-clock seconds from the end of the preflight to the first motion (filled in by the
+    /// caller, which owns the clock).
+    pub first_motion_s: Option<f64>,
 }
 
 /// Joins what was planned and what was measured into the outcome.
@@ -485,6 +488,7 @@ pub fn outcome(
         segments: record.segments,
         blocks: record.blocks,
         fk_failures: monitor.fk_failures,
+        first_motion_s: None,
     };
     (o, contour)
 }

@@ -141,6 +141,7 @@ pub(crate) fn machine_it<L: Link>(
     let wall = Instant::now();
     let sim_t0 = session.now().0;
     let mut held = false;
+    let mut first_motion: Option<f64> = None;
     let result = job::execute(
         session,
         &mut traj,
@@ -154,6 +155,9 @@ pub(crate) fn machine_it<L: Link>(
                 .map_or(0.0, |t| t.traj_time as f64 / tick_hz as f64);
             inject(s, t);
             on_interrupt(s, &mut held, pb);
+            if first_motion.is_none() && mon.last.is_some_and(|t| t.state == State::Running) {
+                first_motion = Some(wall.elapsed().as_secs_f64());
+            }
             let p = progress.get();
             if let Some(tel) = mon.last {
                 let fe = tel
@@ -183,7 +187,8 @@ pub(crate) fn machine_it<L: Link>(
     );
     pb.finish_and_clear();
     let executed = job::executed_tcp(&traj, &monitor);
-    let (outcome, contour) = job::outcome(&traj.record, &monitor, &executed, &result);
+    let (mut outcome, contour) = job::outcome(&traj.record, &monitor, &executed, &result);
+    outcome.first_motion_s = first_motion;
     Ok((outcome, std::mem::take(&mut traj.record), executed, contour))
 }
 
@@ -314,6 +319,12 @@ fn print_summary(name: &str, o: &Outcome) {
         o.feed_utilisation * 100.0
     );
     println!("  segments          {} ({} blocks)", o.segments, o.blocks);
+    if let Some(t) = o.first_motion_s {
+        println!(
+            "  first motion      {:.3} s after the preflight (wall clock)",
+            t
+        );
+    }
     if o.faults.is_empty() {
         println!("  faults            none");
     } else {
