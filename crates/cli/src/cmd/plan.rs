@@ -66,8 +66,12 @@ impl Totals {
         t.dwell_s += s.dwell_s;
         // The baseline derates each section by its own factor: add derated durations.
         t.cartesian_s += s.derated_cartesian_s();
-        t.cartesian_joint_velocity_ratio = t.cartesian_joint_velocity_ratio.max(s.cartesian_joint_velocity_ratio);
-        t.cartesian_joint_accel_ratio = t.cartesian_joint_accel_ratio.max(s.cartesian_joint_accel_ratio);
+        t.cartesian_joint_velocity_ratio = t
+            .cartesian_joint_velocity_ratio
+            .max(s.cartesian_joint_velocity_ratio);
+        t.cartesian_joint_accel_ratio = t
+            .cartesian_joint_accel_ratio
+            .max(s.cartesian_joint_accel_ratio);
     }
     fn merge(&mut self, r: &VerifyReport) {
         let m = &mut self.rep;
@@ -109,7 +113,9 @@ impl<'k> Run<'k> {
     fn section(&self, tool: Tool, start: Pose) -> Result<Section<'k>, PlanError> {
         Ok(Section {
             planner: Planner::new(self.kin, tool, start, self.lim, self.cfg)?,
-            verifier: self.verify.then(|| Verifier::new(self.kin, tool, start, self.lim, self.cfg.servo_period)),
+            verifier: self
+                .verify
+                .then(|| Verifier::new(self.kin, tool, start, self.lim, self.cfg.servo_period)),
             tool,
             last: None,
             next_sample: 0,
@@ -124,7 +130,15 @@ impl<'k> Run<'k> {
                 v.push_knot(&k);
             }
             if let (Some(out), Some(a)) = (&mut self.out, sec.last) {
-                write_samples(out, self.kin, sec, &a, &k, self.totals.t0, self.cfg.servo_period)?;
+                write_samples(
+                    out,
+                    self.kin,
+                    sec,
+                    &a,
+                    &k,
+                    self.totals.t0,
+                    self.cfg.servo_period,
+                )?;
             }
             sec.last = Some(k);
         }
@@ -145,7 +159,9 @@ impl<'k> Run<'k> {
             self.totals.merge(&v.report());
         }
         self.totals.t0 += sec.planner.stats().duration_s;
-        let end = sec.last.map_or(sec.guess.platform_to_tcp(sec.tool), |k| k.tcp);
+        let end = sec
+            .last
+            .map_or(sec.guess.platform_to_tcp(sec.tool), |k| k.tcp);
         Ok(Ok(end))
     }
 }
@@ -213,14 +229,16 @@ fn plan_report(e: &PlanError, prog: &Program) -> Report {
         | PlanError::Finished { line } => Some(*line),
         _ => None,
     };
-    let mut diag = MietteDiagnostic::new(format!("{}: {e}", prog.name)).with_code("hexaglide::plan");
+    let mut diag =
+        MietteDiagnostic::new(format!("{}: {e}", prog.name)).with_code("hexaglide::plan");
     if let Some(line) = line {
         let mut start = 0;
         for (i, l) in prog.text.split_inclusive('\n').enumerate() {
             if i + 1 == line as usize {
                 let len = l.trim_end().len().max(1);
                 diag = diag.with_labels([LabeledSpan::at(start..start + len, e.to_string())]);
-                return Report::new(diag).with_source_code(NamedSource::new(prog.name.clone(), prog.text.clone()));
+                return Report::new(diag)
+                    .with_source_code(NamedSource::new(prog.name.clone(), prog.text.clone()));
             }
             start += l.len();
         }
@@ -231,7 +249,8 @@ fn plan_report(e: &PlanError, prog: &Program) -> Report {
 /// Plans the program and prints its figures.
 pub fn run(args: Args) -> miette::Result<ExitCode> {
     let m = args.machine.load()?;
-    let prog = Program::load(&args.file).map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
+    let prog = Program::load(&args.file)
+        .map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
     let setup = program::setup(&m, &crate::cmd::check::tool_table(&args.tool_table)?)
         .map_err(|e| miette::miette!("tool table: {e}"))?;
     let cfg = Config {
@@ -241,7 +260,8 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
     let out = match &args.out {
         None => None,
         Some(p) => {
-            let f = std::fs::File::create(p).map_err(|e| miette::miette!("cannot create {}: {e}", p.display()))?;
+            let f = std::fs::File::create(p)
+                .map_err(|e| miette::miette!("cannot create {}: {e}", p.display()))?;
             let mut w = std::io::BufWriter::new(f);
             writeln!(w, "t,q1,q2,q3,q4,q5,q6,x,y,z,a,b,c").map_err(io)?;
             Some(w)
@@ -256,7 +276,9 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         totals: Totals::default(),
     };
     let start = Pose::from_mm_deg(program::start_pose(&m));
-    let mut sec = run.section(Tool::NONE, start).map_err(|e| plan_report(&e, &prog))?;
+    let mut sec = run
+        .section(Tool::NONE, start)
+        .map_err(|e| plan_report(&e, &prog))?;
     for step in Steps::new(Interpreter::new(&prog.name, &prog.text, setup)) {
         let step = step.map_err(|e| miette::miette!("{}: {e}", prog.name))?;
         match step {
@@ -284,7 +306,9 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
                 };
                 // At rest the platform stays put; the tool tip moves with the new length.
                 let platform = end.tcp_to_platform(old);
-                sec = run.section(tool, platform.platform_to_tcp(tool)).map_err(|e| plan_report(&e, &prog))?;
+                sec = run
+                    .section(tool, platform.platform_to_tcp(tool))
+                    .map_err(|e| plan_report(&e, &prog))?;
             }
             Step::Tool(_) | Step::Event { .. } => {}
         }
@@ -299,7 +323,11 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
     let t = &run.totals;
     let s = &t.stats;
     let r = &t.rep;
-    let eff = if s.duration_s > 0.0 { s.bound_s / s.duration_s } else { 1.0 };
+    let eff = if s.duration_s > 0.0 {
+        s.bound_s / s.duration_s
+    } else {
+        1.0
+    };
     if args.json {
         let v = serde_json::json!({
             "program": prog.name,
@@ -351,5 +379,9 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
             && r.max_joint_velocity_ratio <= 1.0 + 1e-6
             && r.max_joint_accel_ratio <= 1.0 + 1e-6
             && r.max_joint_jerk_ratio <= 1.01);
-    Ok(if clean { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if clean {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

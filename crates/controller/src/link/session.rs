@@ -66,7 +66,9 @@ pub enum SessionError {
     #[error("aborted: stopped on the path, the rest of the program dropped")]
     Aborted,
     /// Nothing valid arrived from the MCU for too long while a job ran.
-    #[error("link lost: nothing from the MCU for {ms} ms (its watchdog stops the machine on the path)")]
+    #[error(
+        "link lost: nothing from the MCU for {ms} ms (its watchdog stops the machine on the path)"
+    )]
     LinkSilent {
         /// Silence, ms.
         ms: u64,
