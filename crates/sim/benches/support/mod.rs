@@ -1,0 +1,3 @@
+//! Harness code shared by the benches and examples.
+
+pub mod stream;
