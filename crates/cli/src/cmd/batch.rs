@@ -4,6 +4,23 @@
 use std::io::{BufRead, Write};
 use std::process::ExitCode;
 
+use crate::machine_arg::MachineArg;
+
+/// The options `ik` and `fk` share.
+#[derive(clap::Args, Debug)]
+pub struct KinArgs {
+    #[command(flatten)]
+    pub machine: MachineArg,
+    /// Tool length (mm) along the platform's −z: poses are tool-tip poses.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub tool_length: f64,
+}
+
 /// Reads `input` line by line, parses each data line into `N` numbers and writes `answer`'s
 /// line for it. Stops at the first malformed line with a message on stderr and exit status 2.
 pub fn run<const N: usize>(

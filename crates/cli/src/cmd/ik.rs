@@ -5,27 +5,17 @@ use std::process::ExitCode;
 
 use kinematics::{IkError, Pose, Tool};
 
-use crate::machine_arg::MachineArg;
-
 /// Arguments of `ik`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[command(flatten)]
-    machine: MachineArg,
-    /// Tool length (mm) along the platform's −z: input poses are tool-tip poses.
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 0.0,
-        allow_negative_numbers = true
-    )]
-    tool_length: f64,
+    kin: super::batch::KinArgs,
 }
 
 /// Runs `ik` on stdin/stdout.
 pub fn run(args: Args) -> miette::Result<ExitCode> {
-    let m = args.machine.load()?;
-    let tool = Tool::new(args.tool_length);
+    let m = args.kin.machine.load()?;
+    let tool = Tool::new(args.kin.tool_length);
     let stdin = std::io::stdin().lock();
     let stdout = std::io::BufWriter::new(std::io::stdout().lock());
     super::batch::run::<6>(stdin, stdout, "x y z a b c", |v| {
