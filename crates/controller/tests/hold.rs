@@ -24,11 +24,11 @@ fn feed_hold_stops_on_the_path_holds_and_resumes() {
                 (1_600_000, Msg::Resume),
                 (2_200_000, Msg::FeedOverride { permille: 500 }),
             ];
-            if let Some((at, msg)) = plan.get(step) {
-                if t >= *at {
-                    s.send(*msg);
-                    step += 1;
-                }
+            if let Some((at, msg)) = plan.get(step)
+                && t >= *at
+            {
+                s.send(*msg);
+                step += 1;
             }
         })
         .expect("job completes after hold and override");
