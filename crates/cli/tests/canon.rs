@@ -1,0 +1,54 @@
+//! `hexaglide canon` as a user runs it: the `rs274 -g` transcript on stdout, and an error at
+//! its line and column with exit status 2.
+
+use std::process::{Command, Output};
+
+fn canon(name: &str, text: &str) -> Output {
+    let dir = std::env::temp_dir().join(format!("hexaglide-canon-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_hexaglide"))
+        .arg("canon")
+        .arg(&path)
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn prints_the_transcript() {
+    let o = canon("ok.ngc", "G21 G90\nG0 X1 Y2\nG1 Z-1 F100\nM2\n");
+    assert!(o.status.success());
+    let out = String::from_utf8(o.stdout).unwrap();
+    let lines: Vec<&str> = out.lines().collect();
+    // rs274's preamble, the `%5d` counter, the N field and `%.4f` numbers.
+    assert_eq!(lines[0], "    1 N..... USE_LENGTH_UNITS(CANON_UNITS_MM)");
+    assert!(
+        lines.contains(
+            &"    8 N..... STRAIGHT_TRAVERSE(1.0000, 2.0000, 0.0000, 0.0000, 0.0000, 0.0000)"
+        ),
+        "{out}"
+    );
+    assert!(
+        lines.contains(&"    9 N..... SET_FEED_RATE(100.0000)"),
+        "{out}"
+    );
+    assert!(
+        lines.contains(
+            &"   10 N..... STRAIGHT_FEED(1.0000, 2.0000, -1.0000, 0.0000, 0.0000, 0.0000)"
+        ),
+        "{out}"
+    );
+    assert!(out.contains("PROGRAM_END()"), "{out}");
+}
+
+#[test]
+fn an_error_names_its_line_and_column() {
+    let o = canon("bad.ngc", "G21\nG1 X[1+] F100\nM2\n");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.ngc:2:8"), "{err}");
+    assert!(err.contains("G1 X[1+] F100"), "{err}");
+    // Nothing after the failing line is executed.
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("STRAIGHT_FEED"));
+}
