@@ -241,7 +241,7 @@ mod tests {
     #[test]
     fn feeds_corners_and_events() {
         let s = steps(
-            "G21 G90 G54\nG61\nG1 X10 F600\nG64 P0.05\nG2 X20 Y0 I5 J0\nS1000 M3\nG93 G1 X0 F2\nM5\nM2\n",
+            "G21 G90 G54\nG61\nG1 X10 Y0 F600\nG64 P0.05\nG2 X20 Y0 I5 J0\nS1000 M3\nG93 G1 X0 F2\nM5\nM2\n",
         );
         let moves: Vec<&Move> = s
             .iter()
@@ -254,7 +254,8 @@ mod tests {
         let MoveKind::Line { end } = moves[0].kind else {
             panic!()
         };
-        assert!((end.pos - Vec3::new(10.0, 30.0, -530.0)).amax() < 1e-12);
+        // Z is not programmed, so it stays at home's −560.
+        assert!((end.pos - Vec3::new(10.0, 30.0, -560.0)).amax() < 1e-12);
         // G64 P without Q merges within P too, as LinuxCNC (SET_NAIVECAM_TOLERANCE).
         assert_eq!(
             moves[1].corner,
@@ -290,6 +291,31 @@ mod tests {
                 line: 9,
                 event: Event::ProgramEnd
             })
+        );
+    }
+
+    #[test]
+    fn the_program_starts_where_the_machine_stands() {
+        // Home is machine (0, 0, −560), program (0, −30, −30) in G54: a first incremental move
+        // and a first arc start there.
+        let s = steps("G21 G91\nG1 X10 F600\nG90 G3 X0 Y-20 I-10 J0\nM2\n");
+        let moves: Vec<&Move> = s
+            .iter()
+            .filter_map(|s| if let Step::Move(m) = s { Some(m) } else { None })
+            .collect();
+        let MoveKind::Line { end } = moves[0].kind else {
+            panic!()
+        };
+        assert!(
+            (end.pos - Vec3::new(10.0, 0.0, -560.0)).amax() < 1e-12,
+            "{end:?}"
+        );
+        let MoveKind::Arc { centre, .. } = moves[1].kind else {
+            panic!()
+        };
+        assert!(
+            (centre.x - 0.0).abs() < 1e-12 && (centre.y - 0.0).abs() < 1e-12,
+            "{centre:?}"
         );
     }
 

@@ -18,6 +18,8 @@ pub fn setup(machine: &Machine, tools: &str) -> Result<Setup, String> {
             "5220 1\n5221 {}\n5222 {}\n5223 {}\n",
             o.x, o.y, o.z
         )),
+        // The machine starts a program standing at home: incremental moves start there.
+        start_position: Some(start_pose(machine)),
         ..Setup::default()
     };
     s.load_tool_table(tools)?;

@@ -54,6 +54,10 @@ pub struct Setup {
     /// Whether an INI file was given (`rs274 -i`): 2.10 then prints one
     /// `ON_RESET()` at exit instead of two (observed in its test suite).
     pub ini_loaded: bool,
+    /// Where the machine stands when the program starts, in machine coordinates (mm,
+    /// degrees): the first incremental move or arc starts there. `None` is `rs274`'s
+    /// stand-alone behaviour, the program origin.
+    pub start_position: Option<[f64; 6]>,
 }
 
 impl Default for Setup {
@@ -67,6 +71,7 @@ impl Default for Setup {
             ini_vars: Vec::new(),
             ini_loaded: false,
             line_limit: None,
+            start_position: None,
         }
     }
 }

@@ -396,6 +396,14 @@ impl<'a> Interpreter<'a> {
         }
         c.st.rotation = c.params.get(base + 9).unwrap_or(0.0);
         c.params.set(crate::params::COORD_SYSTEM, 1.0);
+        if let Some(m) = c.setup.start_position {
+            // Machine mm and degrees → machine coordinates in program units → program.
+            let k = c.mm();
+            let m = [m[0] / k, m[1] / k, m[2] / k, m[3], m[4], m[5]];
+            let p = c.program_of_machine(&m);
+            c.st.pos = p;
+            c.canon_pos = p;
+        }
         c.update_position_params();
     }
 
