@@ -210,14 +210,7 @@ pub fn convert(
 ) -> Result<Conversion, ConvertError> {
     check_options(opt)?;
     let start = start_pose(m);
-    let report = preflight::check(
-        &m.kinematics,
-        name,
-        text,
-        setup.clone(),
-        start,
-        preflight::Options::default(),
-    );
+    let report = preflight::check_machine(m, name, text, setup.clone());
     if !report.ok() {
         return Err(ConvertError::Refused(Box::new(report)));
     }

@@ -103,6 +103,19 @@ impl Report {
     }
 }
 
+/// The preflight every program gets before it moves: on `machine`, from its home pose, with the
+/// default sampling.
+pub fn check_machine(machine: &machine::Machine, name: &str, text: &str, setup: Setup) -> Report {
+    check(
+        &machine.kinematics,
+        name,
+        text,
+        setup,
+        crate::program::start_pose(machine),
+        Options::default(),
+    )
+}
+
 /// Runs the preflight of `text` (named `name`) on `kin`, starting at the TCP pose `start`
 /// (mm, degrees).
 pub fn check(

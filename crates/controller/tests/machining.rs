@@ -13,14 +13,7 @@ use sim::{LinkFaults, Rig};
 fn machine_program(text: &str) -> (Vec<Sample>, job::Outcome) {
     let m = machine::default_machine();
     let setup = program::setup(&m, program::DEFAULT_TOOL_TABLE).unwrap();
-    let pre = controller::preflight::check(
-        &m.kinematics,
-        "t.ngc",
-        text,
-        setup.clone(),
-        program::start_pose(&m),
-        Default::default(),
-    );
+    let pre = controller::preflight::check_machine(&m, "t.ngc", text, setup.clone());
     assert!(pre.ok(), "{:?}", pre.problems);
     let mut s = Session::new(SimLink::new(Rig::new(
         hardware::sim_config(&m),

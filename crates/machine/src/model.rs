@@ -359,30 +359,8 @@ impl Machine {
         let jl = &raw.limits.joint;
         let cl = &raw.limits.cartesian;
         let m = &raw.mcu;
-        let servo_rate = *m.servo_rate.get_ref();
-        if !(100..=100_000).contains(&servo_rate) {
-            return Err(err(
-                m.servo_rate.span(),
-                LoadErrorKind::OutOfRange {
-                    key: "servo_rate",
-                    value: servo_rate as f64,
-                    lo: 100.0,
-                    hi: 100_000.0,
-                },
-            ));
-        }
-        let dac_bits = *m.dac_bits.get_ref();
-        if !(8..=16).contains(&dac_bits) {
-            return Err(err(
-                m.dac_bits.span(),
-                LoadErrorKind::OutOfRange {
-                    key: "dac_bits",
-                    value: dac_bits as f64,
-                    lo: 8.0,
-                    hi: 16.0,
-                },
-            ));
-        }
+        let servo_rate = v.count(&m.servo_rate, "servo_rate", 100, 100_000)?;
+        let dac_bits = v.count(&m.dac_bits, "dac_bits", 8, 16)?;
         Ok(Machine {
             name: raw.name,
             file: file.to_string(),
@@ -527,6 +505,16 @@ struct Validator<'a> {
 impl Validator<'_> {
     fn fail<T>(&self, span: Range<usize>, kind: LoadErrorKind) -> Result<T, LoadError> {
         Err(LoadError::at(self.file, self.text, span, kind))
+    }
+
+    fn count(&self, v: &Sp<u32>, key: &'static str, lo: u32, hi: u32) -> Result<u32, LoadError> {
+        let x = *v.get_ref();
+        if (lo..=hi).contains(&x) {
+            Ok(x)
+        } else {
+            let (value, lo, hi) = (x as f64, lo as f64, hi as f64);
+            self.fail(v.span(), LoadErrorKind::OutOfRange { key, value, lo, hi })
+        }
     }
 
     fn finite(&self, v: &Sp<f64>, key: &'static str) -> Result<f64, LoadError> {

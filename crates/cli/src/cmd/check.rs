@@ -56,15 +56,9 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
     let m = args.machine.load()?;
     let prog = Program::load(&args.file)
         .map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
-    let rep = preflight::check(
-        &m.kinematics,
-        &prog.name,
-        &prog.text,
-        program::setup(&m, &tool_table(&args.tool_table)?)
-            .map_err(|e| miette::miette!("tool table: {e}"))?,
-        program::start_pose(&m),
-        preflight::Options::default(),
-    );
+    let setup = program::setup(&m, &tool_table(&args.tool_table)?)
+        .map_err(|e| miette::miette!("tool table: {e}"))?;
+    let rep = preflight::check_machine(&m, &prog.name, &prog.text, setup);
     for p in &rep.problems {
         eprintln!("{:?}", problem_report(p, &prog.text));
     }

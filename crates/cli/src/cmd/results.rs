@@ -40,14 +40,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         let prog = Program::load(file)
             .map_err(|e| miette::miette!("cannot read {}: {e}", file.display()))?;
         let setup = program::setup(&m, &tools).map_err(|e| miette::miette!("tool table: {e}"))?;
-        let rep = preflight::check(
-            &m.kinematics,
-            &prog.name,
-            &prog.text,
-            setup.clone(),
-            program::start_pose(&m),
-            preflight::Options::default(),
-        );
+        let rep = preflight::check_machine(&m, &prog.name, &prog.text, setup.clone());
         let name = file
             .file_name()
             .map_or(prog.name.clone(), |n| n.to_string_lossy().into_owned());

@@ -203,14 +203,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
     let tools = tool_table(&args.tool_table)?;
     let setup = program::setup(&m, &tools).map_err(|e| miette::miette!("tool table: {e}"))?;
 
-    let rep = preflight::check(
-        &m.kinematics,
-        &prog.name,
-        &prog.text,
-        setup.clone(),
-        program::start_pose(&m),
-        preflight::Options::default(),
-    );
+    let rep = preflight::check_machine(&m, &prog.name, &prog.text, setup.clone());
     if !rep.ok() {
         for p in &rep.problems {
             eprintln!("{:?}", problem_report(p, &prog.text));
