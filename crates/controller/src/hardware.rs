@@ -6,8 +6,43 @@
 //! `sim::SimConfig::TICK_HZ`; a real board reports its own rate in `Identity`.
 
 use machine::Machine;
-use protocol::{AxisConfig, Config, MAX_AXES};
+use protocol::{AxisConfig, Config, MAX_AXES, Msg, PerAxis};
 use sim::SimConfig;
+
+use crate::link::{Link, Session, SessionError};
+
+/// Which step of [`bring_up`] failed, and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{stage} the MCU: {source}")]
+pub struct BringUpError {
+    /// "connecting to", "configuring" or "homing".
+    pub stage: &'static str,
+    /// The session's error.
+    pub source: SessionError,
+}
+
+/// Connects to, configures and homes the MCU behind `session`; returns its tick rate (Hz).
+/// The encoders are incremental, so homing declares the sliders to stand at the machine
+/// file's home joints (the simulator powers on there).
+pub fn bring_up<L: Link>(session: &mut Session<L>, m: &Machine) -> Result<u32, BringUpError> {
+    let at = |stage| move |source| BringUpError { stage, source };
+    let id = session.connect(2_000_000).map_err(at("connecting to"))?;
+    let (cfg, axes) = mcu_config(m);
+    session
+        .configure(cfg, &axes, 2_000_000)
+        .map_err(at("configuring"))?;
+    let counts: Vec<i32> = m
+        .kinematics
+        .home_joints()
+        .iter()
+        .map(|q| (q / m.encoder.resolution).round() as i32)
+        .collect();
+    session.send(Msg::SetPosition(PerAxis::from_slice(&counts)));
+    session
+        .pump_until(1_000_000, "homing", Session::settled)
+        .map_err(at("homing"))?;
+    Ok(id.tick_hz)
+}
 
 /// The simulator for `machine`, its sliders powered on at the home joints.
 pub fn sim_config(machine: &Machine) -> SimConfig {

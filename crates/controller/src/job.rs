@@ -99,6 +99,10 @@ pub struct Trajectory<'a, 'k> {
     pending_tool: Option<Tool>,
     /// Line and program time of the newest segment, shared with the progress display.
     pub progress: Rc<Cell<Progress>>,
+    /// Factor on the programmed feed of the moves planned from now on (a feed override above
+    /// 100 %: the limits still hold, so it only speeds up where the feed was binding). 1.0 by
+    /// default; shared so a user interface can change it while the job runs.
+    pub feed_scale: Rc<Cell<f64>>,
     /// The current source line (of the last knot emitted).
     pub line: u32,
     /// The first error, if planning failed; the stream then ends (the MCU stops on the path
@@ -109,7 +113,7 @@ pub struct Trajectory<'a, 'k> {
 }
 
 impl<'a, 'k> Trajectory<'a, 'k> {
-    /// The trajectory of `text` on `machine` for an MCU clocked at `tick_hz`.
+    /// The trajectory of `text` on `machine` for an MCU clocked at `tick_hz`, from home.
     pub fn new(
         machine: &'k Machine,
         name: &str,
@@ -117,13 +121,27 @@ impl<'a, 'k> Trajectory<'a, 'k> {
         setup: gcode::Setup,
         tick_hz: u32,
     ) -> Result<Trajectory<'a, 'k>, RunError> {
+        let start = Pose::from_mm_deg(crate::program::start_pose(machine));
+        Trajectory::starting_at(machine, name, text, setup, tick_hz, start)
+    }
+
+    /// As [`Trajectory::new`], from the platform pose `start` (where the machine stands; no
+    /// tool length offset active). `setup.start_position` should say the same pose, so that
+    /// a first incremental move starts there.
+    pub fn starting_at(
+        machine: &'k Machine,
+        name: &str,
+        text: &'a str,
+        setup: gcode::Setup,
+        tick_hz: u32,
+        start: Pose,
+    ) -> Result<Trajectory<'a, 'k>, RunError> {
         let kin: &dyn Kinematics = &machine.kinematics;
         let lim = crate::moves::planner_limits(machine);
         let cfg = Config {
             servo_period: machine.planner.servo_period,
             ..Config::default()
         };
-        let start = Pose::from_mm_deg(crate::program::start_pose(machine));
         let planner = Planner::new(kin, Tool::NONE, start, lim, cfg)?;
         Ok(Trajectory {
             steps: Steps::new(Interpreter::new(name, text, setup)),
@@ -145,6 +163,7 @@ impl<'a, 'k> Trajectory<'a, 'k> {
             held: None,
             pending_tool: None,
             progress: Rc::new(Cell::new(Progress::default())),
+            feed_scale: Rc::new(Cell::new(1.0)),
             line: 0,
             error: None,
             record: Record::default(),
@@ -269,7 +288,8 @@ impl<'a, 'k> Trajectory<'a, 'k> {
                     self.fail(RunError::Interpreter(e));
                     return None;
                 }
-                Some(Ok(Step::Move(m))) => {
+                Some(Ok(Step::Move(mut m))) => {
+                    m.feed = scaled(m.feed, self.feed_scale.get());
                     if let Err(e) = planner.push(&m) {
                         self.fail(e.into());
                         return None;
@@ -305,6 +325,19 @@ impl<'a, 'k> Trajectory<'a, 'k> {
             }
             self.finishing = true;
         }
+    }
+}
+
+/// `feed` raised by `scale` (≥ 1; rapids already run at the limits).
+fn scaled(feed: planner::Feed, scale: f64) -> planner::Feed {
+    use planner::Feed::*;
+    if !(scale > 1.0 && scale.is_finite()) {
+        return feed;
+    }
+    match feed {
+        Rapid => Rapid,
+        PerMinute(f) => PerMinute(f * scale),
+        InverseTime(f) => InverseTime(f * scale),
     }
 }
 

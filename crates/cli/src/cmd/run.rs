@@ -13,7 +13,7 @@ use controller::program::{self, Program};
 use controller::{hardware, preflight};
 use indicatif::{ProgressBar, ProgressStyle};
 use machine::Machine;
-use protocol::{Msg, PerAxis, State};
+use protocol::{Msg, State};
 use sim::{Injection, LinkFaults, Rig};
 
 use crate::cmd::check::{problem_report, tool_table};
@@ -81,26 +81,9 @@ fn on_interrupt<L: Link>(s: &mut Session<L>, held: &mut bool, pb: &ProgressBar) 
     }
 }
 
-/// Connects, configures and homes the MCU behind `session`.
+/// Connects, configures and homes the MCU behind `session` (its tick rate).
 pub(crate) fn bring_up<L: Link>(session: &mut Session<L>, m: &Machine) -> miette::Result<u32> {
-    let id = session
-        .connect(2_000_000)
-        .map_err(|e| miette::miette!("connecting to the MCU: {e}"))?;
-    let (cfg, axes) = hardware::mcu_config(m);
-    session
-        .configure(cfg, &axes, 2_000_000)
-        .map_err(|e| miette::miette!("configuring the MCU: {e}"))?;
-    // The encoders are incremental: declare the sliders to be at the home joints.
-    let home = m.kinematics.home_joints();
-    let counts: Vec<i32> = home
-        .iter()
-        .map(|q| (q / m.encoder.resolution).round() as i32)
-        .collect();
-    session.send(Msg::SetPosition(PerAxis::from_slice(&counts)));
-    session
-        .pump_until(1_000_000, "homing", Session::settled)
-        .map_err(|e| miette::miette!("homing: {e}"))?;
-    Ok(id.tick_hz)
+    hardware::bring_up(session, m).map_err(|e| miette::miette!("{e}"))
 }
 
 pub(crate) fn bar(quiet: bool, planned_hint: u64) -> ProgressBar {

@@ -1,0 +1,1 @@
+//! `hexaglide serve`: the controller as a web service (see `docs/web.md`). Under construction.
