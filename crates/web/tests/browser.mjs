@@ -1,0 +1,241 @@
+// The page in a real headless browser (Debian's chromium, driven by playwright-core):
+// load, open an example, check, start, see the DRO move, feed hold, resume, finish; an
+// unreachable MDI move refused with a message; a full-page screenshot.
+//
+//   node crates/web/tests/browser.mjs URL SCREENSHOT.png
+//
+// Run by crates/web/tests/browser.rs against a server it starts; exits non-zero with a message
+// at the first failed expectation. Every step is logged with its time.
+
+import { chromium } from 'playwright-core';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const [url, shot] = process.argv.slice(2);
+if (!url || !shot) {
+  console.error('usage: node browser.mjs URL SCREENSHOT.png');
+  process.exit(2);
+}
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+const USABLE_MS = Number(process.env.USABLE_MS || 1000); // the issue's target: usable within 1 s
+
+const t0 = Date.now();
+const stamp = () => ((Date.now() - t0) / 1000).toFixed(2).padStart(6);
+const step = (msg) => console.log(`[browser ${stamp()} s] ${msg}`);
+
+class Failed extends Error {}
+function expect(cond, msg) {
+  if (!cond) throw new Failed(msg);
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+let browser = null;
+let profile = null;
+let page = null;
+const pageErrors = [];
+
+async function text(sel) {
+  return (await page.locator(sel).textContent()) ?? '';
+}
+
+async function state() {
+  return page.locator('#state').getAttribute('data-state');
+}
+
+/** Waits until #state is one of `want`; fails after `ms` with what it was. */
+async function waitState(want, ms, why) {
+  const list = Array.isArray(want) ? want : [want];
+  try {
+    await page.waitForFunction(
+      (l) => l.includes(document.querySelector('#state')?.dataset.state),
+      list,
+      { timeout: ms, polling: 20 },
+    );
+  } catch {
+    throw new Failed(`${why}: state is "${await state()}" after ${ms} ms, expected ${list.join(' or ')}` +
+      `; fault: "${await text('#fault')}"; last events:\n${await lastLog(6)}`);
+  }
+}
+
+async function lastLog(n) {
+  const items = await page.locator('#log li').allTextContents();
+  return items.slice(-n).map((s) => '    ' + s).join('\n') || '    (none)';
+}
+
+/** The DRO as numbers: TCP x y z a b c and sliders q1..q6. */
+async function dro() {
+  return page.evaluate(() => {
+    const ids = ['x', 'y', 'z', 'a', 'b', 'c', 'q1', 'q2', 'q3', 'q4', 'q5', 'q6'];
+    return ids.map((k) => Number(document.getElementById('dro-' + k).textContent));
+  });
+}
+
+const maxDiff = (a, b) => Math.max(...a.map((x, i) => Math.abs(x - b[i])));
+const fmtDro = (d) => `tcp [${d.slice(0, 3).map((x) => x.toFixed(3)).join(', ')}] q [${d.slice(6).map((x) => x.toFixed(1)).join(', ')}]`;
+
+async function main() {
+  step(`launch ${CHROMIUM}`);
+  expect(fs.existsSync(CHROMIUM), `${CHROMIUM} not found (apt-get install chromium)`);
+  profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hexaglide-chromium-'));
+  const context = await chromium.launchPersistentContext(profile, {
+    executablePath: CHROMIUM,
+    headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync',
+      // WebGL without a GPU: SwiftShader (newer Chromium no longer falls back to it by itself).
+      '--enable-unsafe-swiftshader', '--use-angle=swiftshader'],
+    viewport: { width: 1600, height: 1000 },
+  });
+  browser = context;
+  page = context.pages()[0] || (await context.newPage());
+  page.on('pageerror', (e) => { pageErrors.push(e.message); console.log(`[page error] ${e.message}`); });
+  page.on('console', (m) => {
+    if ((m.type() === 'error' || m.type() === 'warning') && !/GL Driver Message/.test(m.text())) console.log(`[page console ${m.type()}] ${m.text()}`);
+  });
+
+  // 1. Load: usable (the state and DRO show WebSocket data) within USABLE_MS.
+  step(`open ${url.replace(/token=[^&]+/, 'token=…')}`);
+  const tLoad = Date.now();
+  await page.goto(url, { waitUntil: 'commit' });
+  try {
+    await page.waitForFunction(() => {
+      const st = document.querySelector('#state');
+      const x = document.querySelector('#dro-x');
+      return st && st.dataset.seq && x && x.textContent !== '—';
+    }, null, { timeout: 10000, polling: 10 });
+  } catch {
+    throw new Failed('the page shows no status from the WebSocket after 10 s');
+  }
+  const usable = Date.now() - tLoad;
+  step(`page usable after ${usable} ms (state "${await state()}", DRO ${fmtDro(await dro())})`);
+  expect(usable <= USABLE_MS, `page usable after ${usable} ms, the target is ${USABLE_MS} ms`);
+  console.log(`PAGE_USABLE_MS=${usable}`);
+  if ((await state()) !== 'idle') {
+    await waitState('idle', 5000, 'the machine is idle at start');
+  }
+
+  // 2. Open: circle_r100_f5000.ngc (≈ 17 s), else the first program of the list.
+  await page.waitForFunction(() => document.querySelectorAll('#program-select option').length > 1, null, { timeout: 5000 })
+    .catch(() => { throw new Failed('the "Open" list (#program-select) has no programs'); });
+  const files = await page.locator('#program-select option').evaluateAll((os) => os.map((o) => o.value).filter(Boolean));
+  const name = files.includes('circle_r100_f5000.ngc') ? 'circle_r100_f5000.ngc' : files[0];
+  step(`open list: ${files.join(', ')}; opening ${name}`);
+  await page.selectOption('#program-select', name);
+  await page.waitForFunction((n) => document.querySelector('#program-name').textContent === n &&
+    document.querySelectorAll('#program .ln').length > 0, name, { timeout: 5000 })
+    .catch(async () => { throw new Failed(`program ${name} not shown after opening; events:\n${await lastLog(4)}`); });
+  step(`program shown: ${await page.locator('#program .ln').count()} lines`);
+
+  // 3. Check.
+  await page.click('#btn-check');
+  await page.waitForFunction(() => document.querySelector('#check-result').dataset.ok !== undefined, null, { timeout: 30000 })
+    .catch(async () => { throw new Failed(`no check result after 30 s; events:\n${await lastLog(4)}`); });
+  const checkText = await text('#check-result');
+  step(`check: ${checkText}`);
+  expect((await page.locator('#check-result').getAttribute('data-ok')) === 'true',
+    `check of ${name} failed: ${checkText}; problems:\n${(await page.locator('#problems li').allTextContents()).join('\n')}`);
+
+  // 4. Start; the DRO moves.
+  await page.click('#btn-start');
+  await waitState('running', 5000, 'after Start');
+  step('running');
+  await sleep(1500);
+  const a = await dro();
+  await sleep(600);
+  const b = await dro();
+  step(`DRO ${fmtDro(a)} → ${fmtDro(b)}`);
+  expect(maxDiff(a.slice(0, 3), b.slice(0, 3)) > 1, 'TCP in the DRO does not change while running');
+  expect(maxDiff(a.slice(6), b.slice(6)) > 1, 'slider positions in the DRO do not change while running');
+  const line = await text('#dro-line');
+  const hl = await page.locator('#program .ln.current').count();
+  step(`current line ${line}, highlighted lines: ${hl}`);
+  expect(hl === 1, `the current line is not highlighted in the program view (${hl} highlighted, DRO line "${line}")`);
+  await sleep(1000);
+
+  // 5. Feed hold: the state shows it and the DRO stands.
+  await page.click('#btn-hold');
+  await waitState('holding', 5000, 'after Feed hold');
+  step('holding');
+  await sleep(400);
+  const h1 = await dro();
+  await sleep(800);
+  const h2 = await dro();
+  step(`DRO while holding: ${fmtDro(h1)} → ${fmtDro(h2)}`);
+  expect(maxDiff(h1, h2) < 0.01, `the DRO still changes in feed hold (by ${maxDiff(h1, h2).toFixed(4)})`);
+  expect((await state()) === 'holding', `state left "holding" by itself: "${await state()}"`);
+
+  // 6. Resume, and let it finish.
+  await page.click('#btn-resume');
+  await waitState('running', 5000, 'after Resume');
+  await sleep(500);
+  const r1 = await dro();
+  await sleep(500);
+  const r2 = await dro();
+  expect(maxDiff(r1.slice(0, 3), r2.slice(0, 3)) > 1, 'TCP does not move again after Resume');
+  step('resumed, moving; waiting for the end of the program');
+  await waitState('idle', 120000, 'the program finishes');
+  await page.waitForFunction(() => [...document.querySelectorAll('#log li')].some((li) => /complete/i.test(li.textContent)),
+    null, { timeout: 5000 })
+    .catch(async () => { throw new Failed(`no "completed" event in the log after the program ended; events:\n${await lastLog(6)}`); });
+  const done = (await page.locator('#log li').allTextContents()).filter((s) => /complete/i.test(s)).pop();
+  step(`finished: ${done}`);
+
+  // 7. MDI: an unreachable move is refused with a message on the page; the machine stays idle.
+  const before = await dro();
+  await page.fill('#mdi', 'G0 X5000');
+  await page.press('#mdi', 'Enter');
+  await page.waitForFunction(() => document.querySelector('#mdi-msg').classList.contains('error'), null, { timeout: 10000 })
+    .catch(async () => { throw new Failed(`MDI G0 X5000: no refusal shown (message "${await text('#mdi-msg')}")`); });
+  const refusal = await text('#mdi-msg');
+  step(`MDI G0 X5000 refused: ${refusal.replace(/\n/g, ' | ')}`);
+  expect(refusal.trim().length > 'refused: '.length, 'the MDI refusal has no text');
+  expect(/mdi/i.test((await page.locator('#log li').allTextContents()).slice(-3).join('\n')), 'the MDI refusal is not in the event log');
+  await sleep(300);
+  expect((await state()) === 'idle', `state after a refused MDI line: "${await state()}"`);
+  expect(maxDiff(before, await dro()) < 0.01, 'the machine moved after a refused MDI line');
+
+  // 8. A jog that stays in the workspace: X +1 mm.
+  await page.selectOption('#jog-step', '1');
+  const j0 = await dro();
+  await page.click('#jog-x-plus');
+  await page.waitForFunction((x0) => Math.abs(Number(document.getElementById('dro-x').textContent) - x0 - 1) < 0.02,
+    j0[0], { timeout: 10000, polling: 50 })
+    .catch(async () => { throw new Failed(`jog X+1: DRO X went from ${j0[0]} to ${await text('#dro-x')}; events:\n${await lastLog(3)}`); });
+  await waitState('idle', 5000, 'after the jog');
+  step(`jog X+1: X ${j0[0].toFixed(3)} → ${await text('#dro-x')}`);
+
+  // 9. The parameter panel is filled from GET /api/params.
+  const rows = await page.locator('#params tbody tr').count();
+  step(`parameter panel: ${rows} rows`);
+  expect(rows > 0, 'the parameter panel is empty');
+
+  // 10. The 3D view has drawn the machine; then the screenshot.
+  await page.waitForFunction(() => document.querySelector('#view3d').dataset.rendered !== '0', null, { timeout: 5000 }).catch(() => {});
+  const rendered = await page.locator('#view3d').getAttribute('data-rendered');
+  expect(rendered === '1', `the 3D view did not draw the machine: ${await text('#view3d-notice') || 'no frame rendered'}`);
+  await sleep(300);
+  fs.mkdirSync(path.dirname(path.resolve(shot)), { recursive: true });
+  await page.screenshot({ path: shot, fullPage: true });
+  step(`screenshot: ${shot}`);
+
+  expect(pageErrors.length === 0, `uncaught errors in the page: ${pageErrors.join('; ')}`);
+  step('all expectations met');
+}
+
+let code = 0;
+try {
+  await main();
+} catch (e) {
+  code = 1;
+  console.error(`[browser ${stamp()} s] FAILED: ${e instanceof Failed ? e.message : e.stack || e}`);
+  if (page) {
+    const fail = shot.replace(/\.png$/, '') + '-failed.png';
+    await page.screenshot({ path: fail, fullPage: true }).then(() => console.error(`screenshot of the failure: ${fail}`)).catch(() => {});
+  }
+} finally {
+  if (browser) await browser.close().catch(() => {});
+  if (profile) fs.rmSync(profile, { recursive: true, force: true });
+}
+process.exit(code);
