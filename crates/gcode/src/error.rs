@@ -123,6 +123,11 @@ pub enum ErrorKind {
     #[error("{0}")]
     /// A malformed tool table, variable file or INI file.
     Setup(String),
+    #[error(
+        "BUG: cutter compensation has generated an invalid arc with mismatched radii r1 {r1:.6} r2 {r2:.6}"
+    )]
+    /// LinuxCNC's own consistency check of a compensated arc whose end moved.
+    CompArcMismatch { r1: f64, r2: f64 },
     #[error("expression nested more than {0} deep")]
     NestingTooDeep(u32),
     #[error("program read more than {0} lines (endless loop?)")]

@@ -18,9 +18,10 @@
 //!
 //! Errors are [`GcodeError`]s with a [`Span`] (file, byte range, line, column);
 //! message texts are LinuxCNC's. Anything LinuxCNC accepts that this crate
-//! does not implement (probing, threading, lathe cycles, splines, cutter
-//! compensation with a radius, remapping…) is an `unsupported: …` error, never
-//! skipped. To find every error before moving, run the iterator to the end
+//! does not implement (probing, threading, lathe cycles, splines,
+//! remapping…) is an `unsupported: …` error, never skipped. Cutter radius
+//! compensation (G41/G42 with a radius) holds each move back until the next
+//! is known, as LinuxCNC does (`interp::comp`); at most a few moves are held. To find every error before moving, run the iterator to the end
 //! first ([`check`]).
 //!
 //! Rejected alternatives: an AST for the whole program (memory grows with the

@@ -12,8 +12,10 @@
 //!
 //! Submodules by word family: `modal` (F S T M, plane, units, modes),
 //! `motion` (G0 G1 G2 G3 and arc geometry), `offsets` (G10 G28 G30 G52 G53
-//! G5x G92), `cycles` (G73 G81–G89), `control` (O-words and program flow).
+//! G5x G92), `cycles` (G73 G81–G89), `control` (O-words and program flow),
+//! `comp` (cutter radius compensation and its pending-move queue).
 
+mod comp;
 mod control;
 mod cycles;
 mod modal;
@@ -79,7 +81,14 @@ pub(crate) struct State {
     pub selected_tool: Option<i32>,
     pub mist: bool,
     pub flood: bool,
-    pub comp: Option<(Side, f64)>,
+    /// Cutter radius compensation in effect (G41/G42), radius in program units.
+    pub comp: Option<comp::CompMode>,
+    /// The next move is the first since G41/G42 (LinuxCNC `cutter_comp_firstmove`).
+    pub comp_first: bool,
+    /// The programmed (uncompensated) X Y Z; `pos` is the tool's, offset from it.
+    pub programmed: [f64; 3],
+    /// Just after G40 the next move must be straight (LinuxCNC `arc_not_allowed`).
+    pub arc_not_allowed: bool,
     pub feed_override: bool,
     pub speed_override: bool,
 }
@@ -113,6 +122,9 @@ impl State {
             mist: false,
             flood: false,
             comp: None,
+            comp_first: true,
+            programmed: [0.0; 3],
+            arc_not_allowed: false,
             feed_override: true,
             speed_override: true,
         }
@@ -138,12 +150,26 @@ pub(crate) struct Core {
     /// table's first tool number with zero offsets, then whatever M6 loads;
     /// G43 without H and G10 L1 of that tool use it.
     pub spindle: crate::setup::Tool,
+    /// Moves held back by cutter compensation, and the calls queued behind them.
+    pub pending: comp::Pending,
 }
 
 impl Core {
     /// Queues an operation for the current block.
     #[inline]
     pub fn emit(&mut self, op: Op) {
+        if !self.pending.is_empty() && comp::queued_kind(&op) {
+            // Behind the move cutter compensation holds, as LinuxCNC's enqueue_*.
+            let c = Canon {
+                op,
+                span: self.span,
+                n: self.n,
+                n_digits: self.n_digits,
+                program: None,
+            };
+            self.pending.push_other(c);
+            return;
+        }
         if matches!(
             op,
             Op::UseLengthUnits(_)
@@ -165,13 +191,20 @@ impl Core {
     /// Queues a motion ending at `end` (program coordinates).
     #[inline]
     pub fn emit_move(&mut self, op: Op, end: &[f64; 6], centre: [f64; 2]) {
+        let stamp = comp::Stamp::new(self.span, self.n, self.n_digits);
+        self.emit_move_at(op, end, centre, stamp);
+    }
+
+    /// Queues a motion with the span and N number of the block that made it.
+    #[inline]
+    pub fn emit_move_at(&mut self, op: Op, end: &[f64; 6], centre: [f64; 2], at: comp::Stamp) {
         let program = Some(crate::canon::ProgramCoords { end: *end, centre });
         self.canon_pos = *end;
         self.out.push_back(Canon {
             op,
-            span: self.span,
-            n: self.n,
-            n_digits: self.n_digits,
+            span: at.span,
+            n: at.n,
+            n_digits: at.n_digits,
             program,
         });
     }
@@ -265,8 +298,8 @@ impl Core {
         p[16] = st.motion.map_or(0.0, f64::from); // LinuxCNC reports G codes ×10
         p[22] = match st.comp {
             None => 400.0,
-            Some((Side::Left, _)) => 410.0,
-            Some((Side::Right, _)) => 420.0,
+            Some(c) if c.side == Side::Left => 410.0,
+            Some(_) => 420.0,
         };
         p[23] = b(st.feed_mode == FeedMode::InverseTime);
         p[24] = b(st.feed_mode == FeedMode::UnitsPerMinute);
@@ -348,6 +381,7 @@ impl<'a> Interpreter<'a> {
                     number: setup_first_tool.unwrap_or(0),
                     ..Default::default()
                 },
+                pending: comp::Pending::default(),
             },
             ctl: ControlState::default(),
             started: false,

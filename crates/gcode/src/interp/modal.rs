@@ -3,7 +3,7 @@
 //! path control (G61/G64), tool length offsets (G43/G49), cutter compensation
 //! mode words, and the per-block word checks LinuxCNC makes before executing.
 
-use super::{Core, Side};
+use super::Core;
 use crate::block::Block;
 use crate::canon::{Direction, FeedMode, MotionMode, Op, Plane, Pose, Units};
 use crate::error::{ErrorKind, Result};
@@ -363,6 +363,11 @@ impl Core {
             if m == 61 {
                 return Err(self.err(ErrorKind::Unsupported("M61 (set current tool)".into())));
             }
+            if self.st.comp.is_some() {
+                return Err(self.err(ErrorKind::Semantic(
+                    "Cannot change tools with cutter radius compensation on",
+                )));
+            }
             let t = self.st.selected_tool.unwrap_or(self.st.tool);
             if self.compat() == Compat::V2_9 {
                 self.emit(Op::StartChange);
@@ -441,9 +446,9 @@ impl Core {
                 ))));
             }
         };
-        if self.st.comp.is_some() && plane == Plane::YZ {
+        if self.st.comp.is_some() && plane != self.st.plane {
             return Err(self.err(ErrorKind::Semantic(
-                "Cannot use XZ or YZ plane with cutter radius comp on",
+                "Cannot change planes with cutter radius compensation on",
             )));
         }
         self.st.plane = plane;
@@ -452,11 +457,6 @@ impl Core {
     }
 
     pub(crate) fn length_units(&mut self, g: u16) -> Result<()> {
-        if self.st.comp.is_some() {
-            return Err(self.err(ErrorKind::Semantic(
-                "Cannot change units with cutter radius comp",
-            )));
-        }
         let units = if g == 200 { Units::Inch } else { Units::Mm };
         self.emit(Op::UseLengthUnits(units));
         if units != self.st.units {
@@ -470,59 +470,26 @@ impl Core {
             }
             st.feed_rate *= k;
             st.cycle.scale(k);
-            if let Some((_, r)) = &mut st.comp {
-                *r *= k;
+            // LinuxCNC 2.9 allows this with compensation on: the radius,
+            // the programmed point and the held move are rescaled (`qc_scale`).
+            if let Some(c) = &mut st.comp {
+                c.radius *= k;
             }
+            for p in &mut st.programmed {
+                *p *= k;
+            }
+            self.pending.scale(k, st.plane);
             st.units = units;
         }
         Ok(())
     }
 
-    pub(crate) fn cutter_comp(&mut self, g: u16, block: &Block) -> Result<()> {
-        if g == 400 {
-            self.emit(Op::Comment(
-                "interpreter: cutter radius compensation off".into(),
-            ));
-            self.st.comp = None;
-            return Ok(());
-        }
-        let side = if g == 410 || g == 411 {
-            Side::Left
-        } else {
-            Side::Right
-        };
-        let radius = if g == 411 || g == 421 {
-            block.word(b'd').unwrap_or(0.0) / 2.0
-        } else {
-            let d = match block.word(b'd') {
-                Some(d) if d.fract() != 0.0 => {
-                    let g = if side == Side::Left { "G41" } else { "G42" };
-                    return Err(self.err(ErrorKind::DNotInteger(g)));
-                }
-                Some(d) => d as i32,
-                None => self.st.tool,
-            };
-            let dia = if d == 0 {
-                0.0
-            } else {
-                self.setup.tool(d).map_or(0.0, |t| t.diameter)
-            };
-            dia * self.user_to_program() / 2.0
-        };
-        if radius != 0.0 {
-            return Err(self.err(ErrorKind::Unsupported(
-                "cutter radius compensation (G41/G42) with a non-zero radius".into(),
+    pub(crate) fn tool_length_offset(&mut self, g: u16, block: &Block) -> Result<()> {
+        if self.st.comp.is_some() {
+            return Err(self.err(ErrorKind::Semantic(
+                "Cannot change tool offset with cutter radius compensation on",
             )));
         }
-        let text = if side == Side::Left { "left" } else { "right" };
-        self.emit(Op::Comment(format!(
-            "interpreter: cutter radius compensation on {text}"
-        )));
-        self.st.comp = Some((side, radius));
-        Ok(())
-    }
-
-    pub(crate) fn tool_length_offset(&mut self, g: u16, block: &Block) -> Result<()> {
         let scale = self.user_to_program();
         let table = |core: &Core, t: i32| -> Result<[f64; 6]> {
             if t == 0 {
@@ -580,6 +547,11 @@ impl Core {
     }
 
     pub(crate) fn control_mode(&mut self, g: u16, block: &Block) -> Result<()> {
+        if self.st.comp.is_some() {
+            return Err(self.err(ErrorKind::Semantic(
+                "Cannot change control mode with cutter radius compensation on",
+            )));
+        }
         match g {
             610 => {
                 self.st.control = MotionMode::ExactPath;
@@ -640,6 +612,8 @@ impl Core {
 
     /// M0 M1 M2 M30 M60; returns true when the program ends.
     pub(crate) fn convert_stop(&mut self, m: u16) -> Result<bool> {
+        // rs274 issues a move held by cutter compensation before it stops.
+        self.dequeue();
         match m {
             0 => self.emit(Op::ProgramStop),
             1 => self.emit(Op::OptionalProgramStop),
@@ -692,6 +666,7 @@ impl Core {
             self.emit(Op::EnableSpeedOverride);
         }
         self.st.comp = None;
+        self.st.comp_first = true;
         self.st.spindle_on = false;
         self.emit(Op::StopSpindle { spindle: 0 });
         self.emit(Op::SetSpindleMode {

@@ -8,7 +8,7 @@ use crate::canon::{FeedMode, Op, Plane, Units};
 use crate::error::{ErrorKind, Result};
 
 /// Arc end and centre radii may differ by this much (program units)…
-fn spiral_abs_tolerance(units: Units) -> f64 {
+pub(crate) fn spiral_abs_tolerance(units: Units) -> f64 {
     match units {
         Units::Inch => 2.0 * 0.001 * std::f64::consts::SQRT_2,
         Units::Mm => 2.0 * 0.01 * std::f64::consts::SQRT_2,
@@ -56,9 +56,16 @@ impl Core {
             }
             return self.program_of_controlled(&m);
         }
+        // With compensation moving the tool, unnamed and incremental axes
+        // start from the programmed point, not the tool's (LinuxCNC `find_ends`).
+        let mut base = st.pos;
+        if !st.comp_first && st.comp.is_some_and(|c| c.radius > 0.0) {
+            base[..3].copy_from_slice(&st.programmed);
+            end = base;
+        }
         for (i, c) in b"xyzabc".iter().enumerate() {
             if let Some(v) = block.word(*c) {
-                end[i] = if st.absolute { v } else { st.pos[i] + v };
+                end[i] = if st.absolute { v } else { base[i] + v };
             }
         }
         end
@@ -112,6 +119,7 @@ impl Core {
     }
 
     fn straight(&mut self, m: u16, block: &Block) -> Result<()> {
+        self.st.arc_not_allowed = false;
         if m == 10 {
             self.check_feed(block, false)?;
         }
@@ -127,6 +135,9 @@ impl Core {
             let rate = (length * block.word(b'f').unwrap_or(0.0)).max(0.1);
             self.emit(Op::SetFeedRate(rate * self.mm()));
         }
+        if self.comp_active().is_some() {
+            return self.straight_comp(m, block, end);
+        }
         let pose = self.machine(&end);
         let op = if m == 0 {
             Op::StraightTraverse(pose)
@@ -139,6 +150,11 @@ impl Core {
     }
 
     fn arc(&mut self, m: u16, block: &Block) -> Result<()> {
+        if self.st.arc_not_allowed {
+            return Err(self.err(ErrorKind::Semantic(
+                "The move just after exiting cutter compensation mode must be straight, not an arc",
+            )));
+        }
         let ijk = block.has(b'i') || block.has(b'j') || block.has(b'k');
         if !block.has(b'r') && !ijk {
             return Err(self.err(ErrorKind::Semantic("R i j k words all missing for arc")));
@@ -149,7 +165,6 @@ impl Core {
         self.check_feed(block, true)?;
         let plane = self.st.plane;
         let (a1, a2, _) = plane_axes(plane);
-        let offsets = [b'i', b'j', b'k'];
         if ijk {
             let (bad, name) = match plane {
                 Plane::XY => (b'k', "K word given for arc in XY plane"),
@@ -184,8 +199,31 @@ impl Core {
             Some(p) => p.round() as i32,
         };
         let end = self.find_ends(block);
-        let cur = self.st.pos;
         let cw = m == 20;
+        if plane != Plane::YZ && self.comp_active().is_some() {
+            return self.arc_comp(cw, block, end, turns);
+        }
+        let cur = self.st.pos;
+        let (c1, c2) = self.arc_centre(block, cw, &cur, &end)?;
+        let rotation = if cw { -turns } else { turns };
+        self.inverse_time_arc(block, &cur, (c1, c2), &end, turns, cw);
+        self.emit_arc(plane, &end, c1, c2, rotation);
+        self.st.pos = end;
+        Ok(())
+    }
+
+    /// Centre of the arc of `block` from `cur` to `end` in the active plane,
+    /// with LinuxCNC's radius checks (`arc_data_ijk`, `arc_data_r`).
+    pub(crate) fn arc_centre(
+        &self,
+        block: &Block,
+        cw: bool,
+        cur: &[f64; 6],
+        end: &[f64; 6],
+    ) -> Result<(f64, f64)> {
+        let ijk = block.has(b'i') || block.has(b'j') || block.has(b'k');
+        let (a1, a2, _) = plane_axes(self.st.plane);
+        let offsets = [b'i', b'j', b'k'];
         let (c1, c2) = if ijk {
             let o1 = block.word(offsets[a1]);
             let o2 = block.word(offsets[a2]);
@@ -200,7 +238,7 @@ impl Core {
                 (cur[a1] + o1.unwrap_or(0.0), cur[a2] + o2.unwrap_or(0.0))
             }
         } else {
-            self.arc_centre_r(block.word(b'r').unwrap_or(0.0), cw, &cur, &end, a1, a2)?
+            self.arc_centre_r(block.word(b'r').unwrap_or(0.0), cw, cur, end, a1, a2)?
         };
         let r1 = (c1 - cur[a1]).hypot(c2 - cur[a2]);
         let r2 = (c1 - end[a1]).hypot(c2 - end[a2]);
@@ -224,33 +262,44 @@ impl Core {
         if abs_err > tol * 100.0 || (rel_err > SPIRAL_RELATIVE_TOLERANCE && abs_err > tol) {
             return Err(self.err(ErrorKind::ArcRadiusMismatch(report(true))));
         }
-        let rotation = if cw { -turns } else { turns };
-        if self.st.feed_mode == FeedMode::InverseTime {
-            // Rate = helix length × F, as LinuxCNC's inverse_time_rate_arc.
-            let a0 = (cur[a2] - c2).atan2(cur[a1] - c1);
-            let a1e = (end[a2] - c2).atan2(end[a1] - c1);
-            let mut sweep = a1e - a0;
-            let tau = std::f64::consts::TAU;
-            if cw {
-                if sweep >= 0.0 {
-                    sweep -= tau;
-                }
-                sweep -= tau * f64::from(turns - 1);
-            } else {
-                if sweep <= 0.0 {
-                    sweep += tau;
-                }
-                sweep += tau * f64::from(turns - 1);
-            }
-            let (_, _, ax) = plane_axes(plane);
-            let planar = sweep.abs() * r1;
-            let length = planar.hypot(end[ax] - cur[ax]);
-            let rate = (length * block.word(b'f').unwrap_or(0.0)).max(0.1);
-            self.emit(Op::SetFeedRate(rate * self.mm()));
+        Ok((c1, c2))
+    }
+
+    /// G93: the rate of an arc is its helix length × F (LinuxCNC
+    /// `inverse_time_rate_arc`), from the programmed geometry.
+    pub(crate) fn inverse_time_arc(
+        &mut self,
+        block: &Block,
+        cur: &[f64; 6],
+        (c1, c2): (f64, f64),
+        end: &[f64; 6],
+        turns: i32,
+        cw: bool,
+    ) {
+        if self.st.feed_mode != FeedMode::InverseTime {
+            return;
         }
-        self.emit_arc(plane, &end, c1, c2, rotation);
-        self.st.pos = end;
-        Ok(())
+        let (a1, a2, ax) = plane_axes(self.st.plane);
+        let r1 = (c1 - cur[a1]).hypot(c2 - cur[a2]);
+        let a0 = (cur[a2] - c2).atan2(cur[a1] - c1);
+        let a1e = (end[a2] - c2).atan2(end[a1] - c1);
+        let mut sweep = a1e - a0;
+        let tau = std::f64::consts::TAU;
+        if cw {
+            if sweep >= 0.0 {
+                sweep -= tau;
+            }
+            sweep -= tau * f64::from(turns - 1);
+        } else {
+            if sweep <= 0.0 {
+                sweep += tau;
+            }
+            sweep += tau * f64::from(turns - 1);
+        }
+        let planar = sweep.abs() * r1;
+        let length = planar.hypot(end[ax] - cur[ax]);
+        let rate = (length * block.word(b'f').unwrap_or(0.0)).max(0.1);
+        self.emit(Op::SetFeedRate(rate * self.mm()));
     }
 
     /// Emits an ARC_FEED ending at `end` (program coordinates) about (c1, c2) in `plane`.
@@ -261,6 +310,20 @@ impl Core {
         c1: f64,
         c2: f64,
         rotation: i32,
+    ) {
+        let at = super::comp::Stamp::new(self.span, self.n, self.n_digits);
+        self.emit_arc_at(plane, end, c1, c2, rotation, at);
+    }
+
+    /// [`Core::emit_arc`] stamped with the block that made the arc.
+    pub(crate) fn emit_arc_at(
+        &mut self,
+        plane: Plane,
+        end: &[f64; 6],
+        c1: f64,
+        c2: f64,
+        rotation: i32,
+        at: super::comp::Stamp,
     ) {
         let (a1, a2, a3) = plane_axes(plane);
         let mut cp = *end;
@@ -285,7 +348,7 @@ impl Core {
             plane,
             rotation,
         };
-        self.emit_move(op, end, [c1, c2]);
+        self.emit_move_at(op, end, [c1, c2], at);
     }
 
     /// Centre of an R-format arc (LinuxCNC `arc_data_r`): negative R takes the long way.

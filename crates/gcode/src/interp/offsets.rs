@@ -100,7 +100,7 @@ impl Core {
         };
         if self.st.comp.is_some() {
             return Err(self.err(ErrorKind::Semantic(
-                "Cannot change coordinate systems with cutter radius comp",
+                "Cannot change coordinate systems with cutter radius compensation on",
             )));
         }
         if n == self.st.origin_index {
@@ -125,6 +125,11 @@ impl Core {
             100 => self.g10(block),
             280 | 300 => self.go_home(g, block),
             281 | 301 => {
+                if self.st.comp.is_some() {
+                    return Err(self.err(ErrorKind::Semantic(
+                        "Cannot set reference point with cutter compensation in effect",
+                    )));
+                }
                 let m = self.controlled(&self.st.pos);
                 let base = if g == 281 { G28_HOME } else { G30_HOME };
                 let scale = 1.0 / self.user_to_program();
@@ -135,6 +140,11 @@ impl Core {
                 Ok(())
             }
             520 | 920 => {
+                if self.st.comp.is_some() {
+                    return Err(self.err(ErrorKind::Semantic(
+                        "Cannot change axis offsets with cutter radius comp",
+                    )));
+                }
                 let mut new = self.st.axis_offset;
                 for (i, c) in b"xyzabc".iter().enumerate() {
                     if let Some(v) = block.word(*c) {
@@ -224,6 +234,11 @@ impl Core {
         };
         let (mut origin, mut rotation) = self.stored_system(n);
         let current = n == self.st.origin_index;
+        if current && self.st.comp.is_some() {
+            return Err(self.err(ErrorKind::Semantic(
+                "Cannot change the active coordinate system with cutter radius compensation on",
+            )));
+        }
         if l == 20 {
             // The new origin gives the current machine point the programmed
             // coordinates: o = m − R(r)·(q + g92), q = given words, else current.
@@ -362,7 +377,7 @@ impl Core {
     fn go_home(&mut self, g: u16, block: &Block) -> Result<()> {
         if self.st.comp.is_some() {
             return Err(self.err(ErrorKind::Semantic(
-                "Cannot use G28 or G30 with cutter radius compensation",
+                "Cannot use g28 or g30 with cutter radius comp",
             )));
         }
         let way = self.find_ends(block);
