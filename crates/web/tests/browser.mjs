@@ -84,8 +84,8 @@ async function main() {
     headless: true,
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
       '--disable-background-networking', '--disable-component-update', '--disable-sync',
-      // WebGL without a GPU: SwiftShader (newer Chromium no longer falls back to it by itself).
-      '--enable-unsafe-swiftshader', '--use-angle=swiftshader'],
+      // WebGL without a GPU: let Chromium fall back to SwiftShader (it asks for this flag).
+      '--enable-unsafe-swiftshader'],
     viewport: { width: 1600, height: 1000 },
   });
   browser = context;
@@ -138,6 +138,7 @@ async function main() {
     `check of ${name} failed: ${checkText}; problems:\n${(await page.locator('#problems li').allTextContents()).join('\n')}`);
 
   // 4. Start; the DRO moves.
+  const tel0 = await page.evaluate(() => ({ total: window.hexaglideTelemetry.total, n: window.hexaglideTelemetry.latencies.length, at: performance.now() }));
   await page.click('#btn-start');
   await waitState('running', 5000, 'after Start');
   step('running');
@@ -176,11 +177,25 @@ async function main() {
   expect(maxDiff(r1.slice(0, 3), r2.slice(0, 3)) > 1, 'TCP does not move again after Resume');
   step('resumed, moving; waiting for the end of the program');
   await waitState('idle', 120000, 'the program finishes');
-  await page.waitForFunction(() => [...document.querySelectorAll('#log li')].some((li) => /complete/i.test(li.textContent)),
-    null, { timeout: 5000 })
+  // The job's end event: "NAME: completed in … s …" (an info line; "NOT completed" is a failure).
+  await page.waitForFunction(() => [...document.querySelectorAll('#log li.info')]
+    .some((li) => /\bcompleted\b/i.test(li.textContent) && !/not completed/i.test(li.textContent)), null, { timeout: 5000 })
     .catch(async () => { throw new Failed(`no "completed" event in the log after the program ended; events:\n${await lastLog(6)}`); });
-  const done = (await page.locator('#log li').allTextContents()).filter((s) => /complete/i.test(s)).pop();
+  const done = await page.locator('#log li.info').filter({ hasText: /completed/i }).last().textContent();
   step(`finished: ${done}`);
+
+  // Telemetry during the job: messages per second (target ≥ 30 Hz) and the DRO's latency
+  // behind the machine (now − the sample's wall-clock stamp; target ≤ 100 ms).
+  const tel = await page.evaluate((t0) => {
+    const t = window.hexaglideTelemetry;
+    const lat = t.latencies.slice(t0.n).sort((x, y) => x - y);
+    const q = (f) => (lat.length ? lat[Math.min(lat.length - 1, Math.floor(f * lat.length))] : null);
+    return { rate: ((t.total - t0.total) * 1000) / (performance.now() - t0.at), n: lat.length, p50: q(0.5), p95: q(0.95), max: q(1) };
+  }, tel0);
+  step(`telemetry during the job: ${tel.rate.toFixed(1)} status messages/s; DRO latency p50 ${tel.p50} ms, p95 ${tel.p95} ms, max ${tel.max} ms (${tel.n} samples)`);
+  console.log(`TELEMETRY_HZ=${tel.rate.toFixed(1)} LATENCY_P50_MS=${tel.p50} LATENCY_P95_MS=${tel.p95} LATENCY_MAX_MS=${tel.max}`);
+  expect(tel.rate >= 30, `status messages at ${tel.rate.toFixed(1)} Hz during the job, the target is ≥ 30 Hz`);
+  if (tel.n > 0) expect(tel.p50 <= 100, `DRO latency ${tel.p50} ms (median) behind the machine, the target is ≤ 100 ms`);
 
   // 7. MDI: an unreachable move is refused with a message on the page; the machine stays idle.
   const before = await dro();

@@ -53,8 +53,32 @@ function setText(id, text) {
   if (el.textContent !== text) el.textContent = text;
 }
 
+// Telemetry figures: status messages per second and the DRO's latency behind the machine
+// (now − the sample's wall-clock stamp). window.hexaglideTelemetry is read by the browser test.
+const telemetry = { count: 0, since: performance.now(), rate: null, latencies: [], total: 0 };
+window.hexaglideTelemetry = telemetry;
+
+function noteTelemetry(s) {
+  telemetry.count++;
+  telemetry.total++;
+  if (Number.isFinite(s.stamp_ms)) {
+    telemetry.latencies.push(Date.now() - s.stamp_ms);
+    if (telemetry.latencies.length > 20000) telemetry.latencies.splice(0, 10000);
+  }
+  const now = performance.now();
+  if (now - telemetry.since >= 1000) {
+    telemetry.rate = (telemetry.count * 1000) / (now - telemetry.since);
+    telemetry.count = 0;
+    telemetry.since = now;
+    const recent = telemetry.latencies.slice(-50);
+    const lat = recent.length ? Math.max(...recent) : null;
+    setText('link', `${telemetry.rate.toFixed(0)} Hz${lat === null ? '' : `, latency ≤ ${lat.toFixed(0)} ms`}`);
+  }
+}
+
 function showStatus(s) {
   ui.status = s;
+  noteTelemetry(s);
   const st = STATES.includes(s.state) ? s.state : 'unknown';
   const stEl = $('state');
   setText('state', s.state || '—');
@@ -211,7 +235,8 @@ function showCheck(c) {
     res.textContent = `✓ checked: ${c.motions ?? '?'} motions, ${fmt(c.path_mm, 1)} mm`;
     res.className = 'check ok';
   } else {
-    res.textContent = `✗ ${problems.length} problem${problems.length === 1 ? '' : 's'}`;
+    const total = problems.length + (c.more || 0);
+    res.textContent = `✗ ${total} problem${total === 1 ? '' : 's'}${c.more ? ` (first ${problems.length} listed)` : ''}`;
     res.className = 'check bad';
   }
   const list = $('problems');
@@ -236,6 +261,11 @@ function showCheck(c) {
 
 async function loadProgram() {
   const r = await get('/api/program');
+  if (r.ok && ui.program && r.body && r.body.name === ui.program.name && r.body.text === ui.program.text) {
+    // The same program: keep the view (and a check result the page already shows).
+    if (r.body.check) showCheck(r.body.check);
+    return;
+  }
   if (r.ok) showProgram(r.body);
   else if (r.status === 404) showProgram(null);
   else log('error', `program: ${r.error}`);

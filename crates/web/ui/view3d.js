@@ -8,7 +8,7 @@ const TRAIL_MAX = 20000; // points kept in the executed trail
 export function createView(container, THREE, OrbitControls) {
   let renderer;
   try {
-    renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    renderer = new THREE.WebGLRenderer({ antialias: true });
   } catch (e) {
     throw new Error('WebGL is not available in this browser (' + e.message + ')');
   }
@@ -53,6 +53,8 @@ export function createView(container, THREE, OrbitControls) {
   let dirty = true;
   let lastRender = 0;
   let rendered = false;
+  const stats = { frames: 0, ms: 0 };
+  window.hexaglideRender = stats;
   let home = { target: new THREE.Vector3(0, 0, -350), pos: new THREE.Vector3(2000, -2700, 800) };
 
   controls.addEventListener('change', () => { dirty = true; });
@@ -72,10 +74,13 @@ export function createView(container, THREE, OrbitControls) {
 
   function frame(now) {
     requestAnimationFrame(frame);
-    if (!dirty || now - lastRender < 30) return;
+    if (!dirty || now - lastRender < 40) return; // ≤ 25 frames/s: software WebGL is dear
     dirty = false;
     lastRender = now;
+    const t = performance.now();
     renderer.render(scene, camera);
+    stats.frames++;
+    stats.ms += performance.now() - t;
     if (m && !rendered) {
       rendered = true;
       container.dataset.rendered = '1';
@@ -219,7 +224,7 @@ export function createView(container, THREE, OrbitControls) {
     const cy = Number.isFinite(ymin) ? (ymin + ymax) / 2 : 0;
     const spanX = Number.isFinite(xmin) ? xmax - xmin : 2600;
     const target = new THREE.Vector3(cx, cy, ht[2] / 2);
-    const dist = Math.max(1200, spanX * 1.3);
+    const dist = Math.max(1200, spanX * 1.12);
     const dir = new THREE.Vector3(0.38, -0.85, 0.36).normalize();
     home = { target, pos: target.clone().addScaledVector(dir, dist) };
     resetCamera();
