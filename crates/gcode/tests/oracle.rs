@@ -360,3 +360,230 @@ fn agrees_with_rs274() {
         differ.join("\n\n")
     );
 }
+
+/// The tool table of the cutter-compensation comparison: the same tools with
+/// diameters (inches, as rs274's stand-alone tool table), so G41/G42 offset.
+fn comp_tool_table() -> String {
+    let dia = [0.125, 0.25, 0.0625, 0.5, 0.1, 0.2, 0.3, 0.04, 0.08];
+    (1..100)
+        .map(|n: usize| {
+            let d = dia.get(n - 1).copied().unwrap_or(0.1);
+            format!("T{n} P{n} Z{:.2} D{d} ;tool {n}\n", n as f64 * 0.01)
+        })
+        .collect()
+}
+
+/// A deterministic random compensated contour: G41/G42 (table or G41.1 D),
+/// in G17 or G18, an entry line, then lines and arcs (IJK and R, both
+/// directions), Z-only moves, rapids, incremental moves, queued calls (F, M3,
+/// comments, dwell) and messages between them, G40 and an exit line. Gouges
+/// and entry errors are part of the test: both interpreters must fail on the
+/// same line.
+fn generated_comp(seed: u64) -> String {
+    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x2545_F491_4F6C_DD1D;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as u32
+    };
+    let mut p = String::new();
+    let metric = next() % 3 == 0;
+    let k = if metric { 25.4 } else { 1.0 };
+    p.push_str(if metric { "g21 f250\n" } else { "g20 f10\n" });
+    let lathe = next() % 4 == 0;
+    // (first, second) in-plane words and the arc-centre words.
+    let (w1, w2, c1, c2, third) = if lathe {
+        ("z", "x", "k", "i", "y")
+    } else {
+        ("x", "y", "i", "j", "z")
+    };
+    if lathe {
+        p.push_str("g18\n");
+    }
+    for pass in 0..(1 + next() % 3) {
+        let (mut x, mut y) = (0.0f64, 0.0f64);
+        p.push_str(&format!("g0 {w1}0 {w2}0 {third}{:.3}\n", 0.1 * k));
+        let side = if next() % 2 == 0 { "g41" } else { "g42" };
+        match next() % 4 {
+            0 => p.push_str(&format!(
+                "{side}.1 d{:.4}\n",
+                (0.05 + f64::from(next() % 30) / 100.0) * k
+            )),
+            1 => p.push_str(&format!("{side}\n")),
+            _ => p.push_str(&format!("{side} d{}\n", 1 + next() % 9)),
+        }
+        // Entry: a line well longer than any radius.
+        let a = f64::from(next() % 360).to_radians();
+        x += 2.0 * a.cos();
+        y += 2.0 * a.sin();
+        p.push_str(&format!("g1 {w1}{:.4} {w2}{:.4}\n", x * k, y * k));
+        for step in 0..(3 + next() % 10) {
+            let len = 0.6 + f64::from(next() % 200) / 100.0;
+            let dir = f64::from(next() % 360).to_radians();
+            let (nx, ny) = (x + len * dir.cos(), y + len * dir.sin());
+            match next() % 12 {
+                0..=3 => p.push_str(&format!("g1 {w1}{:.4} {w2}{:.4}\n", nx * k, ny * k)),
+                4 | 5 => {
+                    // IJK arc: centre on the chord's bisector, so the radii agree.
+                    let g = if next() % 2 == 0 { 2 } else { 3 };
+                    let off = (f64::from(next() % 300) / 100.0 - 1.5) * len;
+                    let (mx, my) = ((x + nx) / 2.0, (y + ny) / 2.0);
+                    let (cx, cy) = (mx - off * dir.sin(), my + off * dir.cos());
+                    p.push_str(&format!(
+                        "g{g} {w1}{:.4} {w2}{:.4} {c1}{:.4} {c2}{:.4}\n",
+                        nx * k,
+                        ny * k,
+                        (cx - x) * k,
+                        (cy - y) * k
+                    ));
+                }
+                6 => {
+                    let g = if next() % 2 == 0 { 2 } else { 3 };
+                    let r = len * (0.51 + f64::from(next() % 150) / 100.0);
+                    let r = if next() % 4 == 0 { -r } else { r };
+                    p.push_str(&format!(
+                        "g{g} {w1}{:.4} {w2}{:.4} r{:.4}\n",
+                        nx * k,
+                        ny * k,
+                        r * k
+                    ));
+                }
+                7 => {
+                    p.push_str(&format!(
+                        "g1 {third}{:.4}\n",
+                        -0.05 * f64::from(1 + step % 3) * k
+                    ));
+                    continue;
+                }
+                8 => {
+                    p.push_str(&format!(
+                        "g91 g1 {w1}{:.4} {w2}{:.4}\ng90\n",
+                        (nx - x) * k,
+                        (ny - y) * k
+                    ));
+                }
+                9 => p.push_str(&format!("g0 {w1}{:.4} {w2}{:.4}\n", nx * k, ny * k)),
+                10 => {
+                    p.push_str(
+                        [
+                            "f12\n",
+                            "m3 s1000\n",
+                            "(a comment)\n",
+                            "g4 p0.5\n",
+                            "(msg,hi)\n",
+                            "m8\n",
+                        ][(next() % 6) as usize],
+                    );
+                    continue;
+                }
+                _ => {
+                    // Straight back along the last direction: a reversal.
+                    p.push_str(&format!(
+                        "g1 {w1}{:.4} {w2}{:.4}\n",
+                        (x + 0.3 * dir.cos()) * k,
+                        (y + 0.3 * dir.sin()) * k
+                    ));
+                    continue;
+                }
+            }
+            (x, y) = (nx, ny);
+        }
+        let a = f64::from(next() % 360).to_radians();
+        p.push_str(&format!(
+            "g40 g1 {w1}{:.4} {w2}{:.4}\n",
+            (x + 1.5 * a.cos()) * k,
+            (y + 1.5 * a.sin()) * k
+        ));
+        if pass == 0 && next() % 3 == 0 {
+            p.push_str("m1\n");
+        }
+    }
+    p.push_str("m2\n");
+    p
+}
+
+/// Cutter compensation with a radius against rs274: every corpus program
+/// using G41/G42 and generated contours, with a tool table of diameters.
+/// Set `GCODE_ORACLE_COMP=N` for more generated programs (default 200).
+#[test]
+fn cutter_comp_agrees_with_rs274() {
+    let Some(corpus) = common::corpus() else {
+        return;
+    };
+    let Some(root) = oracle_root() else { return };
+    let work = tempdir();
+    let tools_text = comp_tool_table();
+    let tools = work.join("tools.tbl");
+    std::fs::write(&tools, &tools_text).expect("write tool table");
+    let oracle = Oracle { root, tools };
+    let manifest = std::fs::read_to_string(corpus.join("MANIFEST.tsv")).expect("MANIFEST.tsv");
+    let mut differ = Vec::new();
+    let (mut same, mut files) = (0, 0);
+    for row in manifest.lines().skip(1) {
+        let c: Vec<&str> = row.split('\t').collect();
+        if !matches!(c.get(7), Some(&"program") | Some(&"test_input")) {
+            continue;
+        }
+        let path = corpus.join(c[0]);
+        let Ok(bytes) = std::fs::read(&path) else {
+            continue;
+        };
+        if bytes.len() > 256 * 1024 {
+            continue;
+        }
+        let src = String::from_utf8_lossy(&bytes).into_owned();
+        let lower = src.to_ascii_lowercase();
+        if !(lower.contains("g41") || lower.contains("g42")) {
+            continue;
+        }
+        files += 1;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        match compare_one(&oracle, dir, name, &src, &tools_text) {
+            Verdict::Same | Verdict::Unsupported(_) | Verdict::Timeout => same += 1,
+            Verdict::Differ(d) => {
+                if let Some((_, why)) = KNOWN.iter().find(|(k, _)| c[0].starts_with(k)) {
+                    println!("known   {}: {why}", c[0]);
+                    same += 1;
+                } else {
+                    differ.push(format!("{}: {d}", c[0]));
+                }
+            }
+        }
+    }
+    let n_gen: u64 = std::env::var("GCODE_ORACLE_COMP")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(200);
+    let (mut gen_same, mut gen_failed) = (0, 0);
+    for seed in 0..n_gen {
+        let src = generated_comp(seed);
+        let name = format!("comp{seed}.ngc");
+        std::fs::write(work.join(&name), &src).expect("write program");
+        if oracle.run(&work, &name).failed_line.is_some() {
+            gen_failed += 1;
+        }
+        match compare_one(&oracle, &work, &name, &src, &tools_text) {
+            Verdict::Same => gen_same += 1,
+            Verdict::Unsupported(w) => {
+                differ.push(format!("generated comp {seed}: unsupported {w}"))
+            }
+            Verdict::Timeout => differ.push(format!("generated comp {seed}: rs274 timed out")),
+            Verdict::Differ(d) => differ.push(format!("generated comp {seed}:\n{src}\n{d}")),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    println!(
+        "cutter comp vs rs274 2.9: corpus {same}/{files} agree; generated {gen_same}/{n_gen} agree \
+         ({gen_failed} of them fail in rs274, on the same line in ours)"
+    );
+    assert!(
+        differ.is_empty(),
+        "cutter compensation disagreements with rs274:\n{}",
+        differ.join("\n\n")
+    );
+}

@@ -37,6 +37,28 @@ const SMALL: f64 = 0.05;
 /// LinuxCNC 2.9 `TOLERANCE_EQUAL`.
 const TOLERANCE_EQUAL: f64 = 0.0001;
 
+/// π/2 − `FRAC_PI_2`: what LinuxCNC's long-double `M_PI_2l` adds.
+const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
+
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// `a + h·M_PI_2l + x` as C evaluates it on x86-64 — in extended precision,
+/// because LinuxCNC writes its angles with the long-double constants
+/// `M_PIl`/`M_PI_2l` — rounded once to double where it is stored. Plain
+/// f64 arithmetic lands an ulp away often enough to flip a `%.4f` tie in
+/// the transcript.
+fn add_half_pis(a: f64, h: f64, x: f64) -> f64 {
+    let hi = h * FRAC_PI_2;
+    let lo = h.mul_add(FRAC_PI_2, -hi) + h * PIO2_LO;
+    let (s, e) = two_sum(a, hi);
+    let (s2, e2) = two_sum(s, x);
+    s2 + (e + e2 + lo)
+}
+
 /// Compensation in effect (set by G41/G42, cleared by G40 and M2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct CompMode {
@@ -183,6 +205,17 @@ impl Core {
         }
     }
 
+    /// A tool-table length in program units the way LinuxCNC converts it
+    /// (`USER_TO_PROGRAM_LEN`): through millimetres with the stand-alone
+    /// canon's `GET_EXTERNAL_LENGTH_UNITS` of 0.03937007874016 in/mm, which
+    /// is not exactly 1/25.4 — it decides entry moves exactly one radius long.
+    fn table_length(&self, v: f64) -> f64 {
+        match self.setup.machine_units {
+            crate::canon::Units::Inch => v / 0.039_370_078_740_16 / self.st.units.mm(),
+            crate::canon::Units::Mm => v / self.st.units.mm(),
+        }
+    }
+
     /// The compensation in effect when it moves the tool (radius > 0).
     #[inline]
     pub(crate) fn comp_active(&self) -> Option<CompMode> {
@@ -269,7 +302,7 @@ impl Core {
                     },
                 ));
             }
-            (entry.diameter * self.user_to_program() / 2.0, o)
+            (self.table_length(entry.diameter) / 2.0, o)
         };
         let radius = if radius < 0.0 {
             // A negative diameter (a worn tool against a nominal path): the other side.
@@ -342,7 +375,7 @@ impl Core {
                     } else {
                         Op::StraightFeed(pose)
                     };
-                    self.emit_move_at(op, &e, [0.0; 2], *stamp);
+                    self.emit_move_at(op, &e, [0.0; 2], self.issued(stamp));
                 }
                 Queued::Arc {
                     end,
@@ -358,15 +391,30 @@ impl Core {
                         e[0] = self.lathe_origin_x(e[0]);
                         c = [self.lathe_origin_z(c[0]), self.lathe_origin_x(c[1])];
                     }
-                    self.emit_arc_at(plane, &e, c[0], c[1], *turn, *stamp);
+                    self.emit_arc_at(plane, &e, c[0], c[1], *turn, self.issued(stamp));
                 }
-                Queued::Other(c) => self.out.push_back(c.clone()),
+                Queued::Other(c) => {
+                    let mut c = c.clone();
+                    (c.n, c.n_digits) = (self.n, self.n_digits);
+                    self.out.push_back(c);
+                }
             }
         }
         // Keep the allocation: the queue refills at every move.
         let mut items = items;
         items.clear();
         self.pending.items = items;
+    }
+
+    /// A held move keeps the span of the block that programmed it, but
+    /// carries the N number of the block that issues it: rs274's transcript
+    /// prints the N of the block being executed when a call is made.
+    fn issued(&self, stamp: &Stamp) -> Stamp {
+        Stamp {
+            span: stamp.span,
+            n: self.n,
+            n_digits: self.n_digits,
+        }
     }
 
     /// LinuxCNC `latheorigin_x`: from the radius centre to a lathe tool's origin.
@@ -518,12 +566,8 @@ impl Core {
                 "Length of cutter compensation entry move is not greater than the tool radius",
             ));
         }
-        let alpha = (py - cy).atan2(px - cx)
-            + if c.side == Side::Left {
-                FRAC_PI_2
-            } else {
-                -FRAC_PI_2
-            };
+        let h = if c.side == Side::Left { 1.0 } else { -1.0 };
+        let alpha = add_half_pis((py - cy).atan2(px - cx), h, 0.0);
         let ex = px + c.radius * alpha.cos();
         let ey = py + c.radius * alpha.sin();
         self.set_endpoint(cx, cy);
@@ -559,14 +603,14 @@ impl Core {
             let mut alpha = (py - opy).atan2(px - opx);
             let (beta, gamma) = if c.side == Side::Left {
                 if theta < alpha {
-                    theta += TAU;
+                    theta = add_half_pis(theta, 4.0, 0.0);
                 }
-                (theta - alpha - FRAC_PI_2, FRAC_PI_2)
+                (add_half_pis(theta - alpha, -1.0, 0.0), FRAC_PI_2)
             } else {
                 if alpha < theta {
-                    alpha += TAU;
+                    alpha = add_half_pis(alpha, 4.0, 0.0);
                 }
-                (alpha - theta - FRAC_PI_2, -FRAC_PI_2)
+                (add_half_pis(alpha - theta, -1.0, 0.0), -FRAC_PI_2)
             };
             ex = px + r * (alpha + gamma).cos();
             ey = py + r * (alpha + gamma).sin();
@@ -598,7 +642,7 @@ impl Core {
                 let (mx, my) = match front {
                     None => {
                         // line → line: back along the held move to the intersection.
-                        let halfcorner = (beta + PI) / 2.0;
+                        let halfcorner = add_half_pis(beta, 2.0, 0.0) / 2.0;
                         if halfcorner == 0.0 {
                             return Err(semantic(
                                 self,
@@ -615,11 +659,7 @@ impl Core {
                         // arc → line: where the held (compensated) arc meets the offset line.
                         let oldrad = (pcentre[1] - pend[1]).hypot(pcentre[0] - pend[0]);
                         let base_dir = (py - opy).atan2(px - opx);
-                        let theta = if pturn > 0 {
-                            base_dir + FRAC_PI_2
-                        } else {
-                            base_dir - FRAC_PI_2
-                        };
+                        let theta = add_half_pis(base_dir, if pturn > 0 { 1.0 } else { -1.0 }, 0.0);
                         let phi = (pcentre[1] - opy).atan2(pcentre[0] - opx);
                         let tool_inside = inside(c.side, pturn);
                         let oldrad_uncomp = if tool_inside { oldrad + r } else { oldrad - r };
@@ -633,9 +673,9 @@ impl Core {
                             ));
                         }
                         let angle = if tool_inside == (pturn > 0) {
-                            -l.acos() + theta + PI
+                            add_half_pis(-l.acos() + theta, 2.0, 0.0)
                         } else {
-                            l.acos() + theta + PI
+                            add_half_pis(l.acos() + theta, 2.0, 0.0)
                         };
                         (
                             pcentre[0] + oldrad * angle.cos(),
@@ -771,17 +811,9 @@ impl Core {
         let side = c.side;
         let arc_radius = (c1 - ex).hypot(c2 - ey);
         let mut theta = (cy - opy).atan2(cx - opx);
-        theta = if side == Side::Left {
-            theta - FRAC_PI_2
-        } else {
-            theta + FRAC_PI_2
-        };
+        theta = add_half_pis(theta, if side == Side::Left { -1.0 } else { 1.0 }, 0.0);
         let mut delta = (c2 - opy).atan2(c1 - opx);
-        let alpha = if cw {
-            delta + FRAC_PI_2
-        } else {
-            delta - FRAC_PI_2
-        };
+        let alpha = add_half_pis(delta, if cw { 1.0 } else { -1.0 }, 0.0);
         let mut beta = if side == Side::Left {
             theta - alpha
         } else {
@@ -789,9 +821,9 @@ impl Core {
         };
         // Normalised to (−90°, 270°].
         if beta > 1.5 * PI {
-            beta -= TAU;
+            beta = add_half_pis(beta, -4.0, 0.0);
         } else if beta < -FRAC_PI_2 {
-            beta += TAU;
+            beta = add_half_pis(beta, 4.0, 0.0);
         }
         let gamma = if (side == Side::Left && !cw) || (side == Side::Right && cw) {
             // Cutting inside the arc.
@@ -803,7 +835,7 @@ impl Core {
             }
             (c2 - ey).atan2(c1 - ex)
         } else {
-            delta += PI;
+            delta = add_half_pis(delta, 2.0, 0.0);
             (ey - c2).atan2(ex - c1)
         };
         let nex = ex + r * gamma.cos();
@@ -818,7 +850,7 @@ impl Core {
             let (mx, my) = match self.pending.front_arc(a1, a2) {
                 None => {
                     // line → arc
-                    let cyy = arc_radius * (beta - FRAC_PI_2).sin();
+                    let cyy = arc_radius * add_half_pis(beta, -1.0, 0.0).sin();
                     let (dist, angle) = if inside(side, turn) {
                         let dist = arc_radius - r;
                         let l = (cyy + r) / dist;
@@ -842,9 +874,9 @@ impl Core {
                         (
                             dist,
                             if turn > 0 {
-                                theta + PI - l.asin()
+                                add_half_pis(theta, 2.0, -l.asin())
                             } else {
-                                theta + PI + l.asin()
+                                add_half_pis(theta, 2.0, l.asin())
                             },
                         )
                     };
