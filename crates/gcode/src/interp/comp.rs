@@ -963,3 +963,160 @@ pub(crate) fn queued_kind(op: &Op) -> bool {
             | Op::Comment(_)
     )
 }
+
+#[cfg(test)]
+mod tests {
+    //! Expected calls are `rs274` 2.9's own output for the same programs.
+    use crate::{Compat, Setup};
+
+    /// The calls after the preamble and before the program end, without
+    /// counter and N field; or the error and the line it names.
+    fn run(src: &str) -> String {
+        let mut setup = Setup {
+            compat: Compat::V2_9,
+            ..Setup::default()
+        };
+        setup
+            .load_tool_table("T1 P1 Z0.1 D0.2\nT2 P2 Z0.2 D0.5\nT4 P4 Z0 D-0.2\n")
+            .unwrap();
+        let t = crate::transcript("t.ngc", src, &setup);
+        let mut out: Vec<String> = t
+            .text
+            .lines()
+            .skip(8)
+            .map(|l| l[13..].to_owned())
+            .take_while(|l| !l.starts_with("SET_G5X_OFFSET") && !l.starts_with("ON_RESET"))
+            .collect();
+        if let Some(e) = &t.error {
+            out.push(format!("error line {}: {e}", e.span.line));
+        }
+        out.join("\n")
+    }
+
+    #[test]
+    fn entry_line_then_convex_corner_arc() {
+        // mill-zchanges' line entry: tangent entry, then an arc round the corner.
+        let src = "g20 f60\ng0 x.25 y-.5\ng41 g1 d2 x.5 y-.25\ng1 x.75\ng40 x1\nm2\n";
+        let mut setup = Setup {
+            compat: Compat::V2_9,
+            ..Setup::default()
+        };
+        setup.load_tool_table("T2 P2 Z0.7 D0.125\n").unwrap();
+        let t = crate::transcript("t.ngc", src, &setup);
+        let calls: Vec<&str> = t.text.lines().map(|l| &l[13..]).collect();
+        assert_eq!(
+            &calls[9..15],
+            [
+                "COMMENT(\"interpreter: cutter radius compensation on left\")",
+                "STRAIGHT_FEED(0.4558, -0.2058, 0.0000, 0.0000, 0.0000, 0.0000)",
+                "ARC_FEED(0.5000, -0.1875, 0.5000, -0.2500, -1, 0.0000, 0.0000, 0.0000, 0.0000)",
+                "STRAIGHT_FEED(0.7500, -0.1875, 0.0000, 0.0000, 0.0000, 0.0000)",
+                "COMMENT(\"interpreter: cutter radius compensation off\")",
+                "STRAIGHT_FEED(1.0000, -0.2500, 0.0000, 0.0000, 0.0000, 0.0000)",
+            ]
+        );
+    }
+
+    #[test]
+    fn concave_corner_is_trimmed_and_calls_wait_behind_the_held_move() {
+        let src = "g20 f10\ng0 x0 y0\ng41 d1 g1 x1 y0\n(msg,hello)\nm3 s100\ng4 p1\ng1 x1 y1\nm8\nt2\ng1 x0 y1\nm2\n";
+        assert_eq!(
+            run(src),
+            "STRAIGHT_TRAVERSE(0.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000)
+COMMENT(\"interpreter: cutter radius compensation on left\")
+MESSAGE(\"hello\")
+STRAIGHT_FEED(0.9000, 0.1000, 0.0000, 0.0000, 0.0000, 0.0000)
+SET_SPINDLE_SPEED(0, 100.0000)
+START_SPINDLE_CLOCKWISE(0)
+DWELL(1.0000)
+SELECT_TOOL(2)
+STRAIGHT_FEED(0.9000, 0.9000, 0.0000, 0.0000, 0.0000, 0.0000)
+FLOOD_ON()
+STRAIGHT_FEED(-0.0000, 0.9000, 0.0000, 0.0000, 0.0000, 0.0000)"
+        );
+    }
+
+    #[test]
+    fn program_stop_issues_the_held_move() {
+        let src = "g20 f10\ng0 x0 y0\ng41 d1 g1 x1 y0\ng1 x1 y1\nm0\ng1 x0 y1\nm2\n";
+        let out = run(src);
+        assert!(
+            out.contains(
+                "STRAIGHT_FEED(0.9000, 1.0000, 0.0000, 0.0000, 0.0000, 0.0000)\nPROGRAM_STOP()"
+            ),
+            "{out}"
+        );
+    }
+
+    #[test]
+    fn z_only_move_passes_through_at_the_tool_position() {
+        let src = "g20 f10\ng0 x0 y0\ng41 d1 g1 x1 y0\ng1 z-1\ng1 x2\ng40 x3\nm2\n";
+        let out = run(src);
+        assert!(
+            out.contains("STRAIGHT_FEED(1.0000, 0.1000, -1.0000, 0.0000, 0.0000, 0.0000)"),
+            "{out}"
+        );
+    }
+
+    #[test]
+    fn negative_diameter_switches_side() {
+        let src = "g20 f10\ng0 x0 y0\ng41 d4 g1 x1 y0\ng40 x2\nm2\n";
+        let out = run(src);
+        assert!(out.contains("compensation on right"), "{out}");
+        assert!(
+            out.contains("STRAIGHT_FEED(1.0000, -0.1000, 0.0000"),
+            "{out}"
+        );
+    }
+
+    #[test]
+    fn errors_name_the_line_and_lose_the_held_move() {
+        let cases = [
+            (
+                "g20 f10\ng41 d1 g1 x0.05\nm2\n",
+                "error line 2: Length of cutter compensation entry move is not greater than the tool radius",
+            ),
+            (
+                "g20 f10\ng41 d1 g3 x0.05 i0.1\nm2\n",
+                "error line 2: Radius of cutter compensation entry arc is not greater than the tool radius",
+            ),
+            (
+                "g20 f10\ng41 d2 g1 x2\ng3 x2 y0.4 j0.2\nm2\n",
+                "error line 3: Tool radius not less than arc radius with comp",
+            ),
+            (
+                "g20 f10\ng41 d1 g1 x1\ng1 x2\ng40\ng2 i1\nm2\n",
+                "error line 5: The move just after exiting cutter compensation mode must be straight, not an arc",
+            ),
+            (
+                "g20 f10\ng41 d1\ng64 p0.01\nm2\n",
+                "error line 3: Cannot change control mode with cutter radius compensation on",
+            ),
+            (
+                "g20 f10\ng19\ng41 d1\nm2\n",
+                "error line 3: Cutter radius compensation allowed only in XY, XZ planes",
+            ),
+            (
+                "g20 f10\ng41 d1\ng41 d1\nm2\n",
+                "error line 3: Cannot turn cutter radius comp on when on",
+            ),
+            ("g20 f10\ng41.1\nm2\n", "error line 2: G41.1 with no D word"),
+        ];
+        for (src, want) in cases {
+            let out = run(src);
+            assert_eq!(out.lines().last().unwrap_or(""), want, "{src}");
+        }
+        // A gouge: the held move is never issued.
+        let out = run("g20 f10\ng0 x0 y0\ng41 d2 g1 x1 y0\ng1 x1 y0.1\ng1 x0\nm2\n");
+        assert!(out.ends_with("without gouging"), "{out}");
+        assert!(!out.contains("STRAIGHT_FEED(1.0000"), "{out}");
+    }
+
+    #[test]
+    fn find_turn_sweeps() {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        assert!((super::find_turn(1.0, 0.0, 0.0, 0.0, 1, 0.0, 1.0) - FRAC_PI_2).abs() < 1e-12);
+        assert!((super::find_turn(1.0, 0.0, 0.0, 0.0, -1, 0.0, 1.0) + 1.5 * PI).abs() < 1e-12);
+        assert!((super::add_half_pis(0.0, 2.0, 0.0) - PI).abs() < 1e-15);
+    }
+}
