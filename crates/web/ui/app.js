@@ -20,6 +20,7 @@ const ui = {
   view: null,         // the 3D view, once three.js has loaded
   connected: false,
   lastJobName: null,
+  hellos: 0,         // hello messages seen (the first one is the page's own start)
 };
 
 // ---------------------------------------------------------------- event log
@@ -29,7 +30,7 @@ function log(level, text) {
   li.className = level;
   const t = document.createElement('span');
   t.className = 't';
-  t.textContent = new Date().toLocaleTimeString([], { hour12: false });
+  t.textContent = new Date().toLocaleTimeString([], { hour12: false }) + ' ';
   li.append(t, document.createTextNode(text));
   const box = $('log');
   box.append(li);
@@ -405,9 +406,19 @@ function wireControls() {
   $('btn-view-reset').addEventListener('click', () => ui.view && ui.view.resetCamera());
   $('btn-trail-clear').addEventListener('click', () => ui.view && ui.view.clearTrail());
 
-  // Keyboard: Escape is a feed hold while running (as in AXIS, where it is abort — hold is safer).
+  // Keyboard: Escape is a feed hold while running (in AXIS it aborts; a hold is gentler and
+  // Abort is one click away). Outside text fields, arrows and PgUp/PgDn jog one step as in AXIS.
+  const keyJog = { ArrowLeft: 'jog-x-minus', ArrowRight: 'jog-x-plus', ArrowDown: 'jog-y-minus', ArrowUp: 'jog-y-plus',
+    PageDown: 'jog-z-minus', PageUp: 'jog-z-plus' };
   document.addEventListener('keydown', (ev) => {
-    if (ev.key === 'Escape' && ui.status && ui.status.state === 'running') act('/api/hold', {}, 'feed hold');
+    if (ev.key === 'Escape' && ui.status && ui.status.state === 'running') { act('/api/hold', {}, 'feed hold'); return; }
+    const tag = ev.target && ev.target.tagName;
+    if (tag === 'INPUT' || tag === 'SELECT' || tag === 'TEXTAREA' || ev.ctrlKey || ev.altKey || ev.metaKey) return;
+    const id = keyJog[ev.key];
+    if (id && !$(id).disabled) {
+      ev.preventDefault();
+      $(id).click();
+    }
   });
 }
 
@@ -559,6 +570,12 @@ function onMessage(msg) {
       const name = msg.program || null;
       const have = ui.program ? ui.program.name : null;
       if (name !== have) loadProgram();
+      // A reconnection: the server may have restarted; refresh what does not come by status.
+      if (ui.hellos++ > 0) {
+        loadParams();
+        loadProgramList();
+        loadMachine();
+      }
       break;
     }
     default:
@@ -580,9 +597,10 @@ connect({
     ui.connected = false;
     $('banner').hidden = false;
     document.body.classList.add('offline');
-    if (ui.status) {
-      $('state').className = 'state state-disconnected';
-    }
+    const stEl = $('state');
+    stEl.textContent = 'disconnected';
+    stEl.className = 'state state-disconnected';
+    stEl.dataset.state = 'disconnected';
     updateButtons();
   },
 });

@@ -48,6 +48,7 @@ export function createView(container, THREE, OrbitControls) {
   trail.frustumCulled = false;
   scene.add(trail);
   let trailN = 0;
+  let cameraSet = false;
 
   let m = null; // the machine parts
   let dirty = true;
@@ -227,7 +228,8 @@ export function createView(container, THREE, OrbitControls) {
     const dist = Math.max(1200, spanX * 1.12);
     const dir = new THREE.Vector3(0.38, -0.85, 0.36).normalize();
     home = { target, pos: target.clone().addScaledVector(dir, dist) };
-    resetCamera();
+    if (!cameraSet) resetCamera(); // a machine sent again (reconnection) keeps the operator's view
+    cameraSet = true;
 
     // Home pose until the first status arrives: sliders at S + q_home.
     if (mach.home_joints) {
