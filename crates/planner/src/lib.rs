@@ -6,7 +6,8 @@
 //! 1. **Path** (`path.rs`, `geom.rs`): lines, arcs and helices of the TCP with A/B/C
 //!    interpolated linearly along them; `G64 Q` merges near-collinear lines; line–line corners
 //!    get a G2 quartic Bézier in all six coordinates, sized by `G64 P` and using at most half of
-//!    either line; `G61`, rapids and non-tangent corners next to arcs stop exactly.
+//!    either line; `G61`, non-tangent corners at rapids and next to arcs stop exactly;
+//!    tangent joins (collinear G1/G0 raster rows included) never stop.
 //! 2. **Envelope** (`topp.rs`): on a grid of the path parameter s (≤ `grid_step`, finer on
 //!    blends), every limit becomes linear in (s̈, ṡ²) through the exact path derivatives
 //!    (`Kinematics::path_derivatives`: q′ = ∂q/∂χ·χ′, q″ = ∂q/∂χ·χ″ + χ′ᵀ∂²q/∂χ²χ′):

@@ -4,8 +4,10 @@
 //! parameter s: the merger (a run of lines whose interior points stay within Q of the chord
 //! becomes one line, as LinuxCNC's naive-CAM detector) and the blender (line–line corners get a
 //! G2 quartic Bézier, `geom.rs`, sized so its midpoint stays within P of the corner and using at
-//! most half of either line; `G61`, rapids and non-tangent corners involving arcs stop exactly;
-//! tangent line–arc joins pass without stopping). Each stage holds at most one run or move, so
+//! most half of either line; `G61`, non-tangent corners at rapids and non-tangent corners
+//! involving arcs stop exactly; tangent joins pass without stopping, rapids included: a raster
+//! row of G1 runs and G0 hops along one line is one motion whose feed cap changes, as in
+//! LinuxCNC's trajectory planner, which blends rapids under G64 too). Each stage holds at most one run or move, so
 //! memory does not grow with the program. Does not know limits or time.
 
 use std::collections::VecDeque;
@@ -449,14 +451,23 @@ impl PathBuilder {
         let u1 = prev.dir_end();
         let u2 = next.dir_start();
         let turn = angle(&u1, &u2);
-        let exact = matches!(prev.corner, Corner::ExactStop) || prev.rapid || next.rapid;
-        if exact {
-            self.emit(&prev, trim, prev.len, Some(0.0));
+        // A rapid always carries `ExactStop` (`Move::rapid`); whether the modal state is G61 is
+        // told by the move after it.
+        let exact_stop = if prev.rapid {
+            matches!(next.corner, Corner::ExactStop)
+        } else {
+            matches!(prev.corner, Corner::ExactStop)
+        };
+        // A tangent join (collinear raster moves, G1 → G0 → G1 along one line) needs no stop,
+        // even next to a rapid: the path has no corner, only the feed cap changes, and the
+        // envelope decelerates to the lower cap before it (LinuxCNC's TP blends rapids too).
+        if turn < TANGENT && !exact_stop {
+            self.emit(&prev, trim, prev.len, None);
             self.pending = Some((next, 0.0));
             return;
         }
-        if turn < TANGENT {
-            self.emit(&prev, trim, prev.len, None);
+        if exact_stop || prev.rapid || next.rapid {
+            self.emit(&prev, trim, prev.len, Some(0.0));
             self.pending = Some((next, 0.0));
             return;
         }

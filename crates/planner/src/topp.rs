@@ -12,6 +12,14 @@
 //! g(x) = u_hi(x) − u_lo(x) is concave and piecewise linear, and K_i's upper end is its largest
 //! root in [0, x_max], found by Newton steps from x_max on the active pieces (monotone, finite).
 //! (0, 0) is always feasible, so K_i's lower end is 0. Tests: `tests/topp.rs` and below.
+//!
+//! The start x_0 is the committed motion's and is never clamped into K_0: a streaming window
+//! can put soft caps (a dip hold, a repair) behind its start, and a clamp would be a step of
+//! ṡ in the raw profile, i.e. a step of the filtered s̈ (this was the source of jerk peaks of
+//! 3–7× the limit on raster programs). Outside K_i the forward pass decelerates back into
+//! K_i+1 as hard as the acceleration rows allow (the "recovery" of a start outside the
+//! controllable set, Pham & Pham 2018 §IV: K_i is exactly the set from which the end can be
+//! reached, so leaving it only costs the soft caps).
 
 /// Number of second-order rows: 6 joints, X Y Z, A B C.
 pub(crate) const ROWS: usize = 12;
@@ -252,7 +260,11 @@ impl Topp {
             self.hi[i] = max_x(&self.half, xm);
         }
         // Forward pass: the largest u keeping x_{i+1} controllable.
-        self.x[0] = x0.clamp(0.0, self.hi[0]);
+        // x_0 is where the committed motion stands: never clamped (a jump of ṡ in the raw
+        // profile is a step of the filtered s̈, i.e. unbounded jerk). A start above K_0 (caps
+        // a new window's dip hold or repair put behind it) decelerates back into the
+        // controllable sets as hard as the acceleration rows allow, below.
+        self.x[0] = if grid[0].stop { 0.0 } else { x0.max(0.0) };
         for i in 0..n - 1 {
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
@@ -282,8 +294,22 @@ impl Topp {
                 ga: 0.0,
             });
             let (lo, hi, _, _, _) = u_range(&self.half, xi);
-            let u = if hi >= lo { hi } else { 0.5 * (lo + hi) };
-            let xn = (xi + 2.0 * delta * u).clamp(0.0, h1);
+            let xn = if hi >= lo {
+                (xi + 2.0 * delta * hi).clamp(0.0, h1)
+            } else {
+                // Outside K_i: the rows alone (without x_i+1 ∈ K_i+1) give the u range; head
+                // for K_i+1 as fast as they allow, and only a stop ahead forces the rest.
+                let rows = self.half.len() - 2;
+                let (lo_r, hi_r, _, _, _) = u_range(&self.half[..rows], xi);
+                let want = (h1 - xi) / (2.0 * delta);
+                let u = if lo_r <= hi_r {
+                    want.max(lo_r).min(hi_r)
+                } else {
+                    0.5 * (lo + hi)
+                };
+                let xn = (xi + 2.0 * delta * u).max(0.0);
+                if q.stop { 0.0 } else { xn }
+            };
             self.u[i] = (xn - xi) / (2.0 * delta);
             self.x[i + 1] = xn;
         }

@@ -286,3 +286,41 @@ fn g64_q_on_a_curve_stays_within_p_plus_q() {
     let (plan, rep) = run(&moves);
     assert_clean("G64 Q on a curve", &plan, &rep, 0.04);
 }
+
+#[test]
+fn collinear_rapids_in_a_raster_row_do_not_stop() {
+    // A raster row as image engravers write it: short G1 runs and G0 hops along one line.
+    let mut moves = Vec::new();
+    let mut x = -60.0;
+    let mut line = 1;
+    for _ in 0..12 {
+        for _ in 0..6 {
+            x += 0.125;
+            moves.push(g64(
+                g1(p(x, 0.0, Z, 0.0, 0.0, 0.0), 6000.0, line),
+                0.01,
+                0.0,
+            ));
+            line += 1;
+        }
+        x += 6.0;
+        moves.push(Move::rapid(p(x, 0.0, Z, 0.0, 0.0, 0.0), line));
+        line += 1;
+    }
+    let (plan, rep) = run(&moves);
+    assert_clean("raster row", &plan, &rep, 1e-4);
+    // Only the program's end stops: the TCP never stands still on the way.
+    let last = plan.knots.last().unwrap().t;
+    let still = plan
+        .knots
+        .iter()
+        .filter(|k| k.t > 0.2 && k.t < last - 0.2 && k.sd < 1.0)
+        .count();
+    assert_eq!(still, 0, "{}", figures("raster row", &plan, &rep));
+    // 1.8 s of program: the start and the end stop cost the filter window T each.
+    assert!(
+        plan.stats.efficiency() >= 0.70,
+        "{}",
+        figures("raster row", &plan, &rep)
+    );
+}
