@@ -43,6 +43,8 @@ enum Command {
     Results(cmd::results::Args),
     /// Interpret a G-code program and print its canonical calls as LinuxCNC's `rs274 -g` does.
     Canon(cmd::canon::Args),
+    /// The browser UI: live 3D view, DRO, program, controls, jog, MDI, plots, parameters.
+    Serve(cmd::serve::Args),
     /// Serve a simulated MCU on a pseudo-terminal (prints its path).
     McuSim(cmd::mcu_sim::Args),
     /// Kinematic calibration: plan measurement poses, fit the geometry, simulate measurements.
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::Results(args) => cmd::results::run(args),
         Command::Plan(args) => cmd::plan::run(args),
         Command::Canon(args) => cmd::canon::run(args),
+        Command::Serve(args) => cmd::serve::run(args),
         Command::McuSim(args) => cmd::mcu_sim::run(args),
         Command::Calibrate(args) => cmd::calibrate::run(args),
     };

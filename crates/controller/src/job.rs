@@ -210,10 +210,16 @@ impl<'a, 'k> Trajectory<'a, 'k> {
         self.last_t = t;
         self.tcp = k.tcp;
         self.line = k.line;
+        let section = self.sections.last().copied().unwrap_or(Section {
+            t0: 0.0,
+            tool: Tool::NONE,
+        });
         self.progress.set(Progress {
             line: k.line,
             planned_t: t,
             feed: k.feed,
+            tool_length: section.tool.length,
+            section_t0: section.t0,
         });
         let r = &mut self.record;
         r.reference.push(Sample {
@@ -350,6 +356,11 @@ pub struct Progress {
     pub planned_t: f64,
     /// Its TCP feed (mm/s).
     pub feed: f64,
+    /// The tool length of its section (mm) …
+    pub tool_length: f64,
+    /// … and the program time the section starts at (s): the machine executes the section's
+    /// segments from then on, with that tool.
+    pub section_t0: f64,
 }
 
 impl Iterator for Trajectory<'_, '_> {

@@ -12,3 +12,4 @@ pub mod mcu_sim;
 pub mod plan;
 pub mod results;
 pub mod run;
+pub mod serve;
