@@ -33,8 +33,15 @@ fn floor(p: &GridPoint) -> f64 {
 }
 
 /// Finest grid step near segment ends (mm): dips of the envelope sit at corners, and holding
-/// them for T (`topp::erode`) needs points within ṡ·T of the corner.
-const FINE_STEP: f64 = 0.01;
+/// them for T (`topp::erode`) needs points within ṡ·T of the corner (0.12 mm at 1 mm/s for
+/// the default T). 0.01 mm cost twice the grid points on dense CAM for no measurable gain
+/// (same efficiency and limit ratios on the corpus programs).
+const FINE_STEP: f64 = 0.05;
+/// Fewest grid intervals of a blend (even, so the midpoint, where the blend's curvature
+/// peaks, is a grid point: its curvature t(1−t) is monotone on each half, so the rows at the
+/// interval ends bound it). 8 doubled the grid of dense CAM, whose path is all blends of
+/// small turns; corners turning more than ~6° keep 8.
+const BLEND_INTERVALS: usize = 4;
 
 /// σ of the grid points of a segment after its start: `n` equal intervals, the first and last
 /// halved repeatedly down to `FINE_STEP` (lines and arcs; blends are already fine).
@@ -399,8 +406,20 @@ impl<'k> Planner<'k> {
             return Ok(());
         }
         self.segs.push_back(seg);
-        let min = if seg.kind == SegmentKind::Blend { 8 } else { 2 };
-        let n = ((seg.len / self.cfg.grid_step).ceil() as usize).max(min);
+        let n = ((seg.len / self.cfg.grid_step).ceil() as usize).max(2);
+        let n = if seg.kind == SegmentKind::Blend {
+            // A sharp corner is a deep dip of the envelope: twice the points.
+            let (a, b) = (seg.eval(seg.s0).d1, seg.eval(seg.s1()).d1);
+            let turn = (a.normalize() - b.normalize()).norm();
+            let min = if turn > 0.1 {
+                2 * BLEND_INTERVALS
+            } else {
+                BLEND_INTERVALS
+            };
+            n.max(min).next_multiple_of(2)
+        } else {
+            n
+        };
         if self.grid.is_empty() {
             let (mut gp, ex, _) = self.point(&seg, seg.s0)?;
             gp.stop = true;
