@@ -26,6 +26,8 @@ const NEVER: &[(&str, u32, &[&str])] = &[
         0,
         &["machine", "protocol", "mcu", "sim", "controller"],
     ),
+    // The web front end drives the controller; it never plans or talks to MCU code itself.
+    ("web", 1, &["mcu", "planner", "calibrate"]),
     (
         "calibrate",
         0,

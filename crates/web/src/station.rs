@@ -334,11 +334,10 @@ impl Ctx {
         }
         self.last_clock = Some(t.clock);
         self.last_pub = Some(Instant::now());
-        let settled = session.settled();
-        self.publish(&t, settled);
+        self.publish(&t);
     }
 
-    fn publish(&mut self, t: &Telemetry, settled: bool) {
+    fn publish(&mut self, t: &Telemetry) {
         let m = self.machine.clone();
         let mpc = self.mm_per_count;
         let axes = t.axes.as_slice();
@@ -367,7 +366,8 @@ impl Ctx {
             }
             _ => 0.0,
         };
-        let standing = (t.state == State::Idle && settled && self.job.is_none()).then(|| {
+        // At rest the commanded counts do not change (heartbeats in flight do not matter).
+        let standing = (t.state == State::Idle && self.job.is_none()).then(|| {
             let counts: [i32; 6] = std::array::from_fn(|i| axes.get(i).map_or(0, |a| a.commanded));
             let cq = Joints::from_fn(|i, _| counts[i] as f64 * mpc);
             let cpose = m.kinematics.forward(&cq, &pose).map_or(pose, |s| s.pose);

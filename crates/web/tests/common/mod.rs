@@ -1,0 +1,193 @@
+//! Test helpers: hand-written HTTP/1.1 requests and a minimal WebSocket reader, so the tests
+//! see exactly what crosses the wire (no client library between them and the server).
+
+#![allow(dead_code)]
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::time::Duration;
+
+/// An answer: status code, head, body.
+pub struct Answer {
+    /// Status code.
+    pub code: u16,
+    /// Status line and headers.
+    pub head: String,
+    /// Body (de-chunked).
+    pub body: String,
+}
+
+impl Answer {
+    /// The body as JSON (panics with the body if it is not).
+    pub fn json(&self) -> serde_json::Value {
+        serde_json::from_str(&self.body)
+            .unwrap_or_else(|e| panic!("not JSON ({e}): {} {}", self.code, self.body))
+    }
+}
+
+/// Sends one request (`Connection: close`) and reads the whole answer; `extra` are header
+/// lines. A `Host` header naming `addr` is added unless `extra` has one.
+pub fn request(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    body: Option<&str>,
+    extra: &[&str],
+) -> Answer {
+    let mut s = TcpStream::connect(addr).expect("connect");
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    let mut req = format!("{method} {path} HTTP/1.1\r\n");
+    if !extra
+        .iter()
+        .any(|h| h.to_ascii_lowercase().starts_with("host:"))
+    {
+        req += &format!("Host: {addr}\r\n");
+    }
+    for h in extra {
+        req += h;
+        req += "\r\n";
+    }
+    let body = body.unwrap_or("");
+    if method == "POST" {
+        req += &format!(
+            "Content-Type: application/json\r\nContent-Length: {}\r\n",
+            body.len()
+        );
+    }
+    req += "Connection: close\r\n\r\n";
+    req += body;
+    s.write_all(req.as_bytes()).unwrap();
+    let mut raw = Vec::new();
+    s.read_to_end(&mut raw).expect("reading the answer");
+    let text = String::from_utf8_lossy(&raw).into_owned();
+    let (head, rest) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
+    let code = head
+        .split_whitespace()
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or_else(|| panic!("{method} {path}: not an HTTP answer: {head:?}"));
+    let chunked = head
+        .to_ascii_lowercase()
+        .contains("transfer-encoding: chunked");
+    Answer {
+        code,
+        head: head.to_string(),
+        body: if chunked {
+            dechunk(rest)
+        } else {
+            rest.to_string()
+        },
+    }
+}
+
+fn dechunk(mut s: &str) -> String {
+    let mut out = String::new();
+    while let Some((size, rest)) = s.split_once("\r\n") {
+        let n = usize::from_str_radix(size.trim(), 16).unwrap_or(0);
+        if n == 0 || rest.len() < n {
+            break;
+        }
+        out += &rest[..n];
+        s = rest[n..].trim_start_matches("\r\n");
+    }
+    out
+}
+
+/// GET.
+pub fn get(addr: SocketAddr, path: &str) -> Answer {
+    request(addr, "GET", path, None, &[])
+}
+
+/// POST with a JSON body.
+pub fn post(addr: SocketAddr, path: &str, body: &str) -> Answer {
+    request(addr, "POST", path, Some(body), &[])
+}
+
+/// A WebSocket opened by hand: the upgrade, then text frames from the server.
+pub struct Ws {
+    s: TcpStream,
+    buf: Vec<u8>,
+}
+
+impl Ws {
+    /// Opens `path`; returns the answer head if the server does not switch protocols.
+    pub fn open(addr: SocketAddr, path: &str, extra: &[&str]) -> Result<Ws, String> {
+        let mut s = TcpStream::connect(addr).map_err(|e| e.to_string())?;
+        s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        let mut req = format!(
+            "GET {path} HTTP/1.1\r\nHost: {addr}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+        );
+        for h in extra {
+            req += h;
+            req += "\r\n";
+        }
+        req += "\r\n";
+        s.write_all(req.as_bytes()).map_err(|e| e.to_string())?;
+        let mut buf = Vec::new();
+        let mut chunk = [0u8; 4096];
+        let end = loop {
+            if let Some(i) = buf.windows(4).position(|w| w == b"\r\n\r\n") {
+                break i + 4;
+            }
+            match s.read(&mut chunk) {
+                Ok(0) | Err(_) => return Err(String::from_utf8_lossy(&buf).into_owned()),
+                Ok(n) => buf.extend_from_slice(&chunk[..n]),
+            }
+        };
+        let head = String::from_utf8_lossy(&buf[..end]).into_owned();
+        if !head.starts_with("HTTP/1.1 101") {
+            return Err(head);
+        }
+        Ok(Ws {
+            s,
+            buf: buf[end..].to_vec(),
+        })
+    }
+
+    fn fill(&mut self, n: usize) -> bool {
+        let mut chunk = [0u8; 16384];
+        while self.buf.len() < n {
+            match self.s.read(&mut chunk) {
+                Ok(0) | Err(_) => return false,
+                Ok(k) => self.buf.extend_from_slice(&chunk[..k]),
+            }
+        }
+        true
+    }
+
+    /// The next text message (None when the socket ends). Server frames are never masked.
+    pub fn next_text(&mut self) -> Option<String> {
+        loop {
+            if !self.fill(2) {
+                return None;
+            }
+            let op = self.buf[0] & 0x0F;
+            let (len, at) = match self.buf[1] & 0x7F {
+                126 => {
+                    if !self.fill(4) {
+                        return None;
+                    }
+                    (u16::from_be_bytes([self.buf[2], self.buf[3]]) as usize, 4)
+                }
+                127 => {
+                    if !self.fill(10) {
+                        return None;
+                    }
+                    let b: [u8; 8] = self.buf[2..10].try_into().unwrap();
+                    (u64::from_be_bytes(b) as usize, 10)
+                }
+                n => (n as usize, 2),
+            };
+            if !self.fill(at + len) {
+                return None;
+            }
+            let payload: Vec<u8> = self.buf[at..at + len].to_vec();
+            self.buf.drain(..at + len);
+            match op {
+                1 => return Some(String::from_utf8_lossy(&payload).into_owned()),
+                8 => return None,
+                _ => continue,
+            }
+        }
+    }
+}
