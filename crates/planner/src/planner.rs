@@ -127,6 +127,9 @@ struct PointExtra {
     q1: Joints,
     q2: Joints,
     p2: Vec3,
+    /// The path from the previous grid point to this one is one C² piece (within a segment,
+    /// or across a join where q′ and q″ agree): knots between them may interpolate q′, q″.
+    smooth: bool,
 }
 
 /// A limit the filtered profile broke: at knot time `t` by `ratio`; `at`: a speed cap (s, x)
@@ -362,6 +365,7 @@ impl<'k> Planner<'k> {
             q1: pd.dq,
             q2: pd.ddq,
             p2: jet.d2.fixed_rows::<3>(0).into_owned(),
+            smooth: true,
         };
         Ok((gp, ex, jet))
     }
@@ -420,6 +424,7 @@ impl<'k> Planner<'k> {
         } else {
             n
         };
+        let mut join_smooth = false;
         if self.grid.is_empty() {
             let (mut gp, ex, _) = self.point(&seg, seg.s0)?;
             gp.stop = true;
@@ -431,6 +436,8 @@ impl<'k> Planner<'k> {
             // step, e.g. line → tangent arc) is at most J·servo period, a bounded discrete jerk.
             let (_, ex, _) = self.point(&seg, seg.s0)?;
             let prev = self.extra[self.extra.len() - 1];
+            let close = |a: &Joints, b: &Joints| (a - b).amax() <= 1e-9 * (1.0 + a.amax());
+            join_smooth = close(&ex.q1, &prev.q1) && close(&ex.q2, &prev.q2);
             let h = self.cfg.servo_period * self.cfg.jerk_margin;
             let mut cap = f64::INFINITY;
             for j in 0..6 {
@@ -455,7 +462,8 @@ impl<'k> Planner<'k> {
             let i = i + 1;
             let n = m;
             let s = if i == n { seg.s1() } else { seg.s0 + sigma };
-            let (mut gp, ex, _) = self.point(&seg, s)?;
+            let (mut gp, mut ex, _) = self.point(&seg, s)?;
+            ex.smooth = i > 1 || join_smooth;
             if i == n
                 && let Some(d) = seg.stop
             {
@@ -783,18 +791,64 @@ impl<'k> Planner<'k> {
         &self.segs[i.min(self.segs.len() - 1)]
     }
 
+    /// q′ and q″ at s, from the exact values at the grid points around it: q′ by the cubic
+    /// Hermite in s through (q′, q″) at both points (error O(Δ⁴·q⁽⁵⁾), far below the IK's
+    /// own on a ≤ 1 mm grid), q″ linearly. A knot's position is still exact IK; this spares
+    /// it the second-order derivatives of the IK, which cost 4× the IK itself (callgrind:
+    /// 36 % of the planner's instructions on dense CAM went to knots).
+    /// `None` where the two points straddle a join that is not C² (a stop, a corner, a
+    /// curvature step) or s is outside the grid: the caller evaluates the IK's derivatives.
+    fn joint_derivatives(&self, s: f64) -> Option<(Joints, Joints)> {
+        let n = self.grid.len();
+        let i = self.grid.partition_point(|p| p.s <= s);
+        if i == 0 || i >= n {
+            return None;
+        }
+        let (g0, g1) = (&self.grid[i - 1], &self.grid[i]);
+        let (e0, e1) = (&self.extra[i - 1], &self.extra[i]);
+        let h = g1.s - g0.s;
+        if !e1.smooth || h <= 0.0 {
+            return None;
+        }
+        if s == g0.s {
+            return Some((e0.q1, e0.q2));
+        }
+        let t = (s - g0.s) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        let (h00, h10, h01, h11) = (
+            2.0 * t3 - 3.0 * t2 + 1.0,
+            t3 - 2.0 * t2 + t,
+            -2.0 * t3 + 3.0 * t2,
+            t3 - t2,
+        );
+        let q1 = e0.q1 * h00 + e0.q2 * (h10 * h) + e1.q1 * h01 + e1.q2 * (h11 * h);
+        let q2 = e0.q2 * (1.0 - t) + e1.q2 * t;
+        Some((q1, q2))
+    }
+
     /// The knot at filtered state `st` and its worst limit ratio (> 1: over a limit).
     fn knot(&self, t: f64, st: State) -> Result<(Knot, Joints, Vec3, f64), PlanError> {
         let seg = self.segment_at(st.s);
         let jet = seg.eval(st.s);
-        let (pp, d1, d2) = geom::platform(&jet, self.tool.length);
-        let pd = self
+        let (pp, _, _) = geom::platform(&jet, self.tool.length);
+        let q = self
             .kin
-            .path_derivatives(&pp, &d1, &d2)
+            .inverse(&pp)
             .map_err(|e| self.ik_error(seg, st.s, &jet, e))?;
+        let (dq, ddq) = match self.joint_derivatives(st.s) {
+            Some(d) => d,
+            None => {
+                let (_, d1, d2) = geom::platform(&jet, self.tool.length);
+                let pd = self
+                    .kin
+                    .path_derivatives(&pp, &d1, &d2)
+                    .map_err(|e| self.ik_error(seg, st.s, &jet, e))?;
+                (pd.dq, pd.ddq)
+            }
+        };
         let (v, a) = (st.v, st.a);
-        let qd = pd.dq * v;
-        let qdd = pd.dq * a + pd.ddq * (v * v);
+        let qd = dq * v;
+        let qdd = dq * a + ddq * (v * v);
         let p1: Vec3 = jet.d1.fixed_rows::<3>(0).into_owned();
         let p2: Vec3 = jet.d2.fixed_rows::<3>(0).into_owned();
         let w1: Vec3 = jet.d1.fixed_rows::<3>(3).into_owned();
@@ -835,7 +889,7 @@ impl<'k> Planner<'k> {
         }
         let knot = Knot {
             t,
-            q: pd.q,
+            q,
             qd,
             tcp: geom::pose(&jet.x),
             s: st.s,
