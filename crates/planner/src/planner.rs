@@ -424,13 +424,17 @@ impl<'k> Planner<'k> {
         } else {
             n
         };
-        let mut join_smooth = false;
+        // Joins without an arc are C² by construction (blends are G2 with their lines, lines
+        // join lines only where tangent): nothing to cap, and knots may interpolate across.
+        let mut join_smooth = self.grid.last().is_some_and(|g| !g.stop);
         if self.grid.is_empty() {
             let (mut gp, ex, _) = self.point(&seg, seg.s0)?;
             gp.stop = true;
             self.push_point(gp, ex);
         } else if let Some(last) = self.grid.last()
             && !last.stop
+            && (seg.kind == SegmentKind::Arc
+                || self.segs.iter().rev().nth(1).map(|g| g.kind) == Some(SegmentKind::Arc))
         {
             // A join without a stop: cap the speed so that the step of q″·ṡ² (a curvature
             // step, e.g. line → tangent arc) is at most J·servo period, a bounded discrete jerk.

@@ -201,6 +201,10 @@ fn max_x(h: &[Half], x_max: f64) -> f64 {
 #[derive(Debug, Default)]
 pub(crate) struct Topp {
     half: Vec<Half>,
+    /// The rows of each interval as the backward pass built them (`span[i]` into `rows`),
+    /// reused by the forward pass: building them was a third of a solve.
+    rows: Vec<Half>,
+    span: Vec<(u32, u32)>,
     /// Upper ends of the controllable sets.
     pub hi: Vec<f64>,
     /// The profile x_i = ṡ_i².
@@ -223,6 +227,9 @@ impl Topp {
             return;
         }
         let (first, c) = variant.rows();
+        self.rows.clear();
+        self.span.clear();
+        self.span.resize(n, (0, 0));
         // Backward pass: K_{n−1} = {0}; K_i from K_{i+1}.
         for i in (0..n - 1).rev() {
             let (p, q) = (&grid[i], &grid[i + 1]);
@@ -245,6 +252,9 @@ impl Topp {
                 c * variant.scale(q),
                 &mut self.half,
             );
+            let start = self.rows.len() as u32;
+            self.rows.extend_from_slice(&self.half);
+            self.span[i] = (start, self.rows.len() as u32);
             let h1 = self.hi[i + 1];
             // 0 ≤ x + 2Δu ≤ K_{i+1}.hi
             self.half.push(Half {
@@ -273,34 +283,32 @@ impl Topp {
                 self.x[i + 1] = xi.min(self.hi[i + 1]);
                 continue;
             }
-            interval(
-                p,
-                q,
-                delta,
-                first,
-                c * variant.scale(p),
-                c * variant.scale(q),
-                &mut self.half,
-            );
+            let (a, b) = self.span[i];
+            let rows: &[Half] = if a == b {
+                // Not built by the backward pass (x_max = 0 there).
+                interval(
+                    p,
+                    q,
+                    delta,
+                    first,
+                    c * variant.scale(p),
+                    c * variant.scale(q),
+                    &mut self.half,
+                );
+                &self.half
+            } else {
+                &self.rows[a as usize..b as usize]
+            };
             let h1 = self.hi[i + 1];
-            self.half.push(Half {
-                al: 2.0 * delta,
-                be: 1.0,
-                ga: h1,
-            });
-            self.half.push(Half {
-                al: -2.0 * delta,
-                be: -1.0,
-                ga: 0.0,
-            });
-            let (lo, hi, _, _, _) = u_range(&self.half, xi);
+            // The rows, then 0 ≤ x + 2Δu ≤ K_{i+1}.hi in closed form.
+            let (lo_r, hi_r, _, _, _) = u_range(rows, xi);
+            let lo = lo_r.max(-xi / (2.0 * delta));
+            let hi = hi_r.min((h1 - xi) / (2.0 * delta));
             let xn = if hi >= lo {
                 (xi + 2.0 * delta * hi).clamp(0.0, h1)
             } else {
                 // Outside K_i: the rows alone (without x_i+1 ∈ K_i+1) give the u range; head
                 // for K_i+1 as fast as they allow, and only a stop ahead forces the rest.
-                let rows = self.half.len() - 2;
-                let (lo_r, hi_r, _, _, _) = u_range(&self.half[..rows], xi);
                 let want = (h1 - xi) / (2.0 * delta);
                 let u = if lo_r <= hi_r {
                     want.max(lo_r).min(hi_r)
