@@ -16,7 +16,7 @@
 //!    sets and a forward pass the time-optimal ṡ(s) (Pham & Pham, IEEE T-RO 34(3), 2018;
 //!    box constraints solved in closed form, notes-planning.md §3.3). Jerk enters the envelope
 //!    as speed caps from the geometric terms q‴·ṡ³ and p‴·ṡ³ and at curvature steps.
-//! 3. **Jerk** (`profile.rs`): the envelope's s(t) is averaged over a window T = 2A/J (FIR
+//! 3. **Jerk** (`profile.rs`): the envelope's s(t) is averaged over a window T = 1.5·A/J (FIR
 //!    kinematic smoothing: Biagiotti & Melchiorri 2012; Tajima & Sencer 2016), which bounds s⃛
 //!    and keeps the path; every stop gets a standstill of T so the averaged motion stops exactly
 //!    there, and every dip of the envelope (a corner) is held for T (`topp::erode`) so the
