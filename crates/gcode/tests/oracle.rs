@@ -77,6 +77,8 @@ struct Oracle {
 struct RefRun {
     stdout: String,
     failed_line: Option<String>,
+    /// The error message rs274 printed before the failing line's text.
+    failed_message: Option<String>,
     timed_out: bool,
 }
 
@@ -102,9 +104,19 @@ impl Oracle {
         let code = out.status.code();
         let failed_line =
             (code != Some(0)).then(|| stderr.lines().last().unwrap_or("").trim().to_owned());
+        let failed_message = (code != Some(0)).then(|| {
+            let lines: Vec<&str> = stderr.lines().collect();
+            lines
+                .len()
+                .checked_sub(2)
+                .map_or("", |i| lines[i])
+                .trim()
+                .to_owned()
+        });
         RefRun {
             stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
             failed_line,
+            failed_message,
             timed_out: code == Some(124),
         }
     }
@@ -130,6 +142,18 @@ enum Verdict {
 }
 
 fn compare_one(oracle: &Oracle, dir: &Path, file: &str, src: &str, tools: &str) -> Verdict {
+    compare_with(oracle, dir, file, src, tools, false)
+}
+
+/// As `compare_one`; with `messages`, a failure must also have rs274's message.
+fn compare_with(
+    oracle: &Oracle,
+    dir: &Path,
+    file: &str,
+    src: &str,
+    tools: &str,
+    messages: bool,
+) -> Verdict {
     let reference = oracle.run(dir, file);
     if reference.timed_out {
         return Verdict::Timeout;
@@ -166,6 +190,15 @@ fn compare_one(oracle: &Oracle, dir: &Path, file: &str, src: &str, tools: &str) 
                 .map(ToString::to_string)
                 .unwrap_or_default();
             return Verdict::Differ(format!("rs274 fails at {r:?}, we at {o:?} ({e})"));
+        }
+        (Some(_), Some(_)) if messages => {
+            let ours_msg = ours.error.as_ref().map(ToString::to_string);
+            if ours_msg != reference.failed_message {
+                return Verdict::Differ(format!(
+                    "rs274 fails with {:?}, we with {ours_msg:?}",
+                    reference.failed_message
+                ));
+            }
         }
         _ => {}
     }
@@ -368,7 +401,13 @@ fn comp_tool_table() -> String {
     (1..100)
         .map(|n: usize| {
             let d = dia.get(n - 1).copied().unwrap_or(0.1);
-            format!("T{n} P{n} Z{:.2} D{d} ;tool {n}\n", n as f64 * 0.01)
+            // Tools 11–19 are lathe tools, orientations 1–9.
+            let q = if (11..20).contains(&n) {
+                format!(" Q{}", n - 10)
+            } else {
+                String::new()
+            };
+            format!("T{n} P{n} Z{:.2} D{d}{q} ;tool {n}\n", n as f64 * 0.01)
         })
         .collect()
 }
@@ -388,8 +427,8 @@ fn generated_comp(seed: u64) -> String {
         (s >> 11) as u32
     };
     let mut p = String::new();
-    let metric = next() % 3 == 0;
-    let k = if metric { 25.4 } else { 1.0 };
+    let mut metric = next() % 3 == 0;
+    let mut k = if metric { 25.4 } else { 1.0 };
     p.push_str(if metric { "g21 f250\n" } else { "g20 f10\n" });
     let lathe = next() % 4 == 0;
     // (first, second) in-plane words and the arc-centre words.
@@ -405,12 +444,15 @@ fn generated_comp(seed: u64) -> String {
         let (mut x, mut y) = (0.0f64, 0.0f64);
         p.push_str(&format!("g0 {w1}0 {w2}0 {third}{:.3}\n", 0.1 * k));
         let side = if next() % 2 == 0 { "g41" } else { "g42" };
-        match next() % 4 {
+        match next() % 6 {
             0 => p.push_str(&format!(
                 "{side}.1 d{:.4}\n",
                 (0.05 + f64::from(next() % 30) / 100.0) * k
             )),
-            1 => p.push_str(&format!("{side}\n")),
+            // G41 without D: the tool in the spindle.
+            1 => p.push_str(&format!("t{} m6\n{side}\n", 1 + next() % 9)),
+            2 if lathe => p.push_str(&format!("{side} d{}\n", 11 + next() % 9)),
+            3 if lathe => p.push_str(&format!("{side}.1 d{:.4} l{}\n", 0.1 * k, 1 + next() % 9)),
             _ => p.push_str(&format!("{side} d{}\n", 1 + next() % 9)),
         }
         // Entry: a line well longer than any radius.
@@ -434,6 +476,20 @@ fn generated_comp(seed: u64) -> String {
                         "g{g} {w1}{:.4} {w2}{:.4} {c1}{:.4} {c2}{:.4}\n",
                         nx * k,
                         ny * k,
+                        (cx - x) * k,
+                        (cy - y) * k
+                    ));
+                }
+                6 if next() % 3 == 0 => {
+                    // A full turn and a bit (P2), incremental end point.
+                    let g = if next() % 2 == 0 { 2 } else { 3 };
+                    let off = (f64::from(next() % 300) / 100.0 - 1.5) * len;
+                    let (mx, my) = ((x + nx) / 2.0, (y + ny) / 2.0);
+                    let (cx, cy) = (mx - off * dir.sin(), my + off * dir.cos());
+                    p.push_str(&format!(
+                        "g91 g{g} {w1}{:.4} {w2}{:.4} {c1}{:.4} {c2}{:.4} p2\ng90\n",
+                        (nx - x) * k,
+                        (ny - y) * k,
                         (cx - x) * k,
                         (cy - y) * k
                     ));
@@ -473,8 +529,16 @@ fn generated_comp(seed: u64) -> String {
                             "g4 p0.5\n",
                             "(msg,hi)\n",
                             "m8\n",
-                        ][(next() % 6) as usize],
+                            "t3\n",
+                            "g91\ng90\n",
+                        ][(next() % 8) as usize],
                     );
+                    if next() % 4 == 0 {
+                        // Units change with a move held (LinuxCNC rescales its queue).
+                        metric = !metric;
+                        k = if metric { 25.4 } else { 1.0 };
+                        p.push_str(if metric { "g21\n" } else { "g20\n" });
+                    }
                     continue;
                 }
                 _ => {
@@ -543,7 +607,7 @@ fn cutter_comp_agrees_with_rs274() {
             .file_name()
             .and_then(|n| n.to_str())
             .unwrap_or_default();
-        match compare_one(&oracle, dir, name, &src, &tools_text) {
+        match compare_with(&oracle, dir, name, &src, &tools_text, true) {
             Verdict::Same | Verdict::Unsupported(_) | Verdict::Timeout => same += 1,
             Verdict::Differ(d) => {
                 if let Some((_, why)) = KNOWN.iter().find(|(k, _)| c[0].starts_with(k)) {
@@ -567,7 +631,7 @@ fn cutter_comp_agrees_with_rs274() {
         if oracle.run(&work, &name).failed_line.is_some() {
             gen_failed += 1;
         }
-        match compare_one(&oracle, &work, &name, &src, &tools_text) {
+        match compare_with(&oracle, &work, &name, &src, &tools_text, true) {
             Verdict::Same => gen_same += 1,
             Verdict::Unsupported(w) => {
                 differ.push(format!("generated comp {seed}: unsupported {w}"))

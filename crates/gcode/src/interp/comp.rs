@@ -132,11 +132,14 @@ impl Pending {
         if self.items.is_empty() {
             return;
         }
-        if let Some(e) = &mut self.endpoint {
-            e[0] *= k;
-            e[1] *= k;
-        }
         for q in &mut self.items {
+            // LinuxCNC's `qc_scale` rescales the endpoint once per queued
+            // item, not once: with calls queued behind the move it ends up
+            // off, and the next corner's gouge check sees that. Reproduced.
+            if let Some(e) = &mut self.endpoint {
+                e[0] *= k;
+                e[1] *= k;
+            }
             match q {
                 Queued::Line { end, .. } => {
                     for i in [a1, a2, a3] {
@@ -150,6 +153,12 @@ impl Pending {
                     centre[0] *= k;
                     centre[1] *= k;
                 }
+                // Issued after USE_LENGTH_UNITS, rs274's canon reads the
+                // rate in the new units: keep the number, not the speed.
+                Queued::Other(Canon {
+                    op: Op::SetFeedRate(f),
+                    ..
+                }) => *f /= k,
                 Queued::Other(_) => {}
             }
         }
@@ -452,6 +461,7 @@ impl Core {
         let endpoint = self.pending.endpoint;
         let ep = endpoint.unwrap_or([0.0; 2]);
         let mut fail = None;
+        let units = self.st.units;
         for q in &mut self.pending.items {
             match q {
                 Queued::Arc {
@@ -471,7 +481,12 @@ impl Core {
                         fail = Some(ErrorKind::CompArcMismatch { r1, r2 });
                         break;
                     }
-                    if l1 != 0.0 && endpoint.is_some() && l2.abs() > l1.abs() + 0.001 {
+                    // The slack is 0.001 (radians) in inch programs, 0.0254 in mm ones.
+                    let slack = match units {
+                        crate::canon::Units::Mm => 0.0254,
+                        crate::canon::Units::Inch => 0.001,
+                    };
+                    if l1 != 0.0 && endpoint.is_some() && l2.abs() > l1.abs() + slack {
                         fail = Some(ErrorKind::Semantic(ARC_CONCAVE_GOUGE));
                         break;
                     }

@@ -126,7 +126,8 @@ pub(crate) fn check_block(core: &Core, block: &Block) -> Result<()> {
         };
         return err(ErrorKind::IjkUnused(c));
     }
-    if block.has(b'l') && !(is_cycle || g0 == Some(100)) {
+    // G41.1/G42.1 take L (a lathe tool's orientation).
+    if block.has(b'l') && !(is_cycle || g0 == Some(100) || matches!(block.g(7), Some(411 | 421))) {
         return err(ErrorKind::Semantic(
             "L word with no canned cycle or G10 to use it",
         ));
