@@ -97,6 +97,19 @@ pub struct Trajectory<'a, 'k> {
     held: Option<Segment>,
     /// A tool length change waiting for the current planner to drain.
     pending_tool: Option<Tool>,
+    /// A program stop (its line) waiting for the current planner to drain (its last segment
+    /// gets PAUSE).
+    pending_pause: Option<u32>,
+    /// (MCU tick, source line) of every program stop the MCU will hold at, oldest first: a
+    /// user interface shows the line the machine waits at ([`stop_line`]).
+    pub stops: Rc<std::cell::RefCell<std::collections::VecDeque<(u64, u32)>>>,
+    /// Whether M1 stops (the operator's optional-stop switch); shared like `feed_scale`.
+    pub optional_stop: Rc<Cell<bool>>,
+    /// (Program time at the segment's end, its source line) of the segments produced and not
+    /// yet known to be executed: a user interface pops the ones the machine has passed to
+    /// show the line being executed (the progress is the newest planned, up to a look-ahead
+    /// ahead). Bounded: entries older than 10 s of program time are dropped.
+    pub lines: Rc<std::cell::RefCell<std::collections::VecDeque<(f64, u32)>>>,
     /// Line and program time of the newest segment, shared with the progress display.
     pub progress: Rc<Cell<Progress>>,
     /// Factor on the programmed feed of the moves planned from now on (a feed override above
@@ -162,6 +175,10 @@ impl<'a, 'k> Trajectory<'a, 'k> {
             counts_per_mm: 1.0 / machine.encoder.resolution,
             held: None,
             pending_tool: None,
+            pending_pause: None,
+            stops: Rc::default(),
+            optional_stop: Rc::new(Cell::new(true)),
+            lines: Rc::default(),
             progress: Rc::new(Cell::new(Progress::default())),
             feed_scale: Rc::new(Cell::new(1.0)),
             line: 0,
@@ -208,6 +225,13 @@ impl<'a, 'k> Trajectory<'a, 'k> {
         };
         self.last_tick = tick;
         self.last_t = t;
+        {
+            let mut lines = self.lines.borrow_mut();
+            while lines.front().is_some_and(|&(t0, _)| t0 < t - 10.0) {
+                lines.pop_front();
+            }
+            lines.push_back((t, k.line));
+        }
         self.tcp = k.tcp;
         self.line = k.line;
         let section = self.sections.last().copied().unwrap_or(Section {
@@ -265,11 +289,20 @@ impl<'a, 'k> Trajectory<'a, 'k> {
                 self.close_section();
                 self.planner = None;
                 self.finishing = false;
+                let old = self.sections.last().map_or(Tool::NONE, |s| s.tool);
+                if let Some(line) = self.pending_pause.take() {
+                    // The section ended at rest at a program stop: its last segment (held by
+                    // `next`) tells the MCU to hold there.
+                    if let Some(h) = self.held.as_mut() {
+                        h.flags |= Segment::PAUSE;
+                        self.stops.borrow_mut().push_back((self.last_tick, line));
+                    }
+                    self.pending_tool.get_or_insert(old);
+                }
                 let tool = self.pending_tool.take()?;
                 if self.steps_done {
                     return None;
                 }
-                let old = self.sections.last().map_or(Tool::NONE, |s| s.tool);
                 let start = self.tcp.tcp_to_platform(old).platform_to_tcp(tool);
                 match Planner::new(self.kin, tool, start, self.lim, self.cfg) {
                     Ok(p) => self.planner = Some(p),
@@ -312,10 +345,19 @@ impl<'a, 'k> Trajectory<'a, 'k> {
                 }
                 Some(Ok(Step::Event { line, event })) => {
                     let end = matches!(event, Event::ProgramEnd);
+                    let stop = match event {
+                        Event::ProgramStop => true,
+                        Event::OptionalStop => self.optional_stop.get(),
+                        _ => false,
+                    };
                     self.record.events.push((line, self.last_t, event));
                     if end {
                         self.steps_done = true;
                         self.finish_planner();
+                    } else if stop {
+                        // Plan to rest here, hold, then go on from the same pose and tool.
+                        self.finish_planner();
+                        self.pending_pause = Some(line);
                     }
                 }
             }
@@ -371,14 +413,16 @@ impl Iterator for Trajectory<'_, '_> {
         if self.held.is_none() {
             self.held = self.next_raw();
         }
-        let held = self.held?;
-        match self.next_raw() {
+        let before = self.held?;
+        // `next_raw` may flag the held segment (PAUSE at the end of a section) or drop it.
+        let n = self.next_raw();
+        let held = self.held.take().unwrap_or(before);
+        match n {
             Some(n) => {
                 self.held = Some(n);
                 Some(held)
             }
             None => {
-                self.held = None;
                 let mut last = held;
                 // After an error the stream just ends: the MCU sees its queue run low and
                 // stops along the path it holds.
@@ -561,6 +605,32 @@ pub fn execute<L: Link>(
         Some(e) => Err(e),
         None => result,
     }
+}
+
+/// The source line of the segment executing at program time `t` (from
+/// [`Trajectory::lines`]), dropping the entries the machine has passed.
+pub fn executing_line(
+    lines: &std::cell::RefCell<std::collections::VecDeque<(f64, u32)>>,
+    t: f64,
+) -> Option<u32> {
+    let mut l = lines.borrow_mut();
+    while l.len() > 1 && l[0].0 <= t {
+        l.pop_front();
+    }
+    l.front().map(|x| x.1)
+}
+
+/// The line of the program stop the MCU holds at when its trajectory time is `tick` (from
+/// [`Trajectory::stops`]), dropping the stops passed before it.
+pub fn stop_line(
+    stops: &std::cell::RefCell<std::collections::VecDeque<(u64, u32)>>,
+    tick: u64,
+) -> Option<u32> {
+    let mut s = stops.borrow_mut();
+    while s.len() > 1 && s[1].0 <= tick {
+        s.pop_front();
+    }
+    s.front().filter(|x| x.0 <= tick).map(|x| x.1)
 }
 
 /// The executed TCP path: the monitor's platform poses through the tool of their section.

@@ -31,8 +31,10 @@ pub enum Event {
     ToolChange(i32),
     /// `(MSG,…)` text.
     Message(String),
-    /// M0 / M1 / M60: a program stop (the simulator resumes at once).
+    /// M0 / M60: a program stop — the machine stops there and waits for `Resume`.
     ProgramStop,
+    /// M1: an optional stop — a program stop if the operator's optional-stop switch is on.
+    OptionalStop,
     /// M2 / M30 or the closing `%`.
     ProgramEnd,
 }
@@ -192,9 +194,8 @@ impl<'a> Steps<'a> {
             Op::FloodOff | Op::MistOff => return ev(Event::Coolant(false)),
             Op::ChangeTool(t) => return ev(Event::ToolChange(t)),
             Op::Message(m) => return ev(Event::Message(m)),
-            Op::ProgramStop | Op::OptionalProgramStop | Op::PalletShuttle => {
-                return ev(Event::ProgramStop);
-            }
+            Op::ProgramStop | Op::PalletShuttle => return ev(Event::ProgramStop),
+            Op::OptionalProgramStop => return ev(Event::OptionalStop),
             Op::ProgramEnd | Op::Finish => {
                 self.done = true;
                 return ev(Event::ProgramEnd);

@@ -85,3 +85,90 @@ fn feed_hold_stops_on_the_path_holds_and_resumes() {
         (trace[resumed].t_us - trace[still].t_us) / 1000
     );
 }
+
+/// A program on the simulated default machine, brought up as `run` does; `hook` sees every
+/// pump round. Returns whether it completed.
+fn run_program(
+    text: &str,
+    optional_stop: bool,
+    mut hook: impl FnMut(
+        &mut controller::link::Session<controller::link::SimLink>,
+        &controller::job::Monitor,
+    ),
+) -> controller::job::Outcome {
+    use controller::job::{self, Monitor, Trajectory};
+    use controller::{hardware, program};
+    let m = machine::default_machine();
+    let setup = program::setup(&m, program::DEFAULT_TOOL_TABLE).unwrap();
+    let rig = sim::Rig::new(hardware::sim_config(&m), LinkFaults::NONE, 5);
+    let mut s = controller::link::Session::new(controller::link::SimLink::new(rig));
+    let tick = hardware::bring_up(&mut s, &m).unwrap();
+    let mut traj = Trajectory::new(&m, "stop.ngc", text, setup, tick).unwrap();
+    traj.optional_stop.set(optional_stop);
+    let mut mon = Monitor::new(m.kinematics.home_pose());
+    let r = job::execute(
+        &mut s,
+        &mut traj,
+        &mut mon,
+        &m.kinematics,
+        m.encoder.resolution,
+        60_000_000,
+        |s, mon| hook(s, mon),
+    );
+    let exec = job::executed_tcp(&traj, &mon);
+    job::outcome(&traj.record, &mon, &exec, &r).0
+}
+
+#[test]
+fn m0_stops_the_machine_there_until_resume_and_m1_only_with_the_switch() {
+    let text = "G21 G90 G54\nG1 X10 F3000\nM0\nG1 X20\nM1\nG1 X30\nM2\n";
+    let m = machine::default_machine();
+    // With the optional-stop switch on: two stops, each at rest on the programmed point, held
+    // until the hook resumes 0.5 s (host time) later.
+    let mut stops: Vec<(u64, [i32; 6])> = Vec::new();
+    let mut held_since: Option<u64> = None;
+    let o = run_program(text, true, |s, mon| {
+        let Some(t) = mon.last else { return };
+        let now = s.now().0;
+        if t.state == State::Holding && t.scale_permille == 0 {
+            let since = *held_since.get_or_insert_with(|| {
+                stops.push((now, std::array::from_fn(|i| t.axes.as_slice()[i].commanded)));
+                now
+            });
+            if now - since > 500_000 {
+                s.send(Msg::Resume);
+            }
+        } else if t.state == State::Running {
+            held_since = None;
+        }
+    });
+    assert!(o.completed, "{o:?}");
+    assert_eq!(stops.len(), 2, "M0 and M1 each stop once");
+    for ((_, counts), x) in stops.iter().zip([10.0, 20.0]) {
+        let q = kinematics::Joints::from_fn(|i, _| counts[i] as f64 * m.encoder.resolution);
+        let p = kinematics::Kinematics::forward(&m.kinematics, &q, &m.kinematics.home_pose())
+            .unwrap()
+            .pose;
+        assert!(
+            (p.pos.x - x).abs() < 0.005,
+            "stopped at X{:.4}, not X{x}",
+            p.pos.x
+        );
+    }
+    // With the switch off, M1 passes; M0 still stops.
+    let mut count = 0;
+    let mut was_held = false;
+    let o = run_program(text, false, |s, mon| {
+        let Some(t) = mon.last else { return };
+        let held = t.state == State::Holding && t.scale_permille == 0;
+        if held && !was_held {
+            count += 1;
+        }
+        was_held = held;
+        if held {
+            s.send(Msg::Resume);
+        }
+    });
+    assert!(o.completed, "{o:?}");
+    assert_eq!(count, 1, "only M0 stops");
+}

@@ -120,6 +120,7 @@ struct Current {
     inv_t: f32,
     duration_ticks: u32,
     end_of_job: bool,
+    pause: bool,
 }
 
 /// The MCU core (one per board).
@@ -339,6 +340,7 @@ impl Core {
             inv_t: 1.0 / t,
             duration_ticks: next.duration,
             end_of_job: next.end_of_job,
+            pause: next.pause,
         });
     }
 
@@ -401,10 +403,19 @@ impl Core {
             self.phase -= cur.duration;
             self.seg_tau = self.seg_tau.wrapping_add(cur.duration_ticks);
             self.executed = self.executed.wrapping_add(1);
+            let pause = cur.pause && !cur.end_of_job;
             match self.queue.pop() {
                 Some(next) => {
                     self.load(&next);
                     cur = self.cur.unwrap_or(cur);
+                    if pause && self.state == State::Running {
+                        // A program stop: the trajectory is at rest on this knot, so the
+                        // time scale may drop to 0 at once; `Resume` ramps it up again.
+                        self.phase = 0.0;
+                        self.ts.set(0.0);
+                        self.state = State::Holding;
+                        break;
+                    }
                 }
                 None if cur.end_of_job => {
                     // Job done: it ended at rest on its last knot.

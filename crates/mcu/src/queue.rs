@@ -20,6 +20,8 @@ pub struct Queued {
     pub duration: u32,
     /// END flag.
     pub end_of_job: bool,
+    /// PAUSE flag: hold at its end until `Resume`.
+    pub pause: bool,
     /// End knot per axis.
     pub end: [Knot; MAX_AXES],
 }
@@ -124,6 +126,7 @@ impl SegmentQueue {
         let queued = Queued {
             duration: seg.duration,
             end_of_job,
+            pause: seg.flags & Segment::PAUSE != 0,
             end,
         };
         self.q.push_back(queued).map_err(|_| QueueError::Full)?;

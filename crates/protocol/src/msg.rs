@@ -77,7 +77,8 @@ pub struct Segment {
     pub start: u32,
     /// Duration in trajectory ticks (> 0).
     pub duration: u32,
-    /// Bit 0 ([`Segment::END`]): the job's last segment; it ends at rest.
+    /// Bit 0 ([`Segment::END`]): the job's last segment; it ends at rest. Bit 1
+    /// ([`Segment::PAUSE`]): a program stop (M0/M1) at its end, at rest.
     pub flags: u8,
     /// End knot per axis.
     pub end: PerAxis<Knot>,
@@ -86,6 +87,9 @@ pub struct Segment {
 impl Segment {
     /// Flag: the last segment of a job (the queue may empty after it).
     pub const END: u8 = 0x01;
+    /// Flag: the segment ends at rest at a program stop (M0, M1): the MCU holds there (state
+    /// Holding, time scale 0) until `Resume`, with the rest of the job queued behind.
+    pub const PAUSE: u8 = 0x02;
 }
 
 /// Global MCU configuration (sent in Idle before any motion).

@@ -222,6 +222,7 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/api/estop", post(|s| simple(s, Command::EStop)))
         .route("/api/reset", post(|s| simple(s, Command::Reset)))
         .route("/api/override", post(override_))
+        .route("/api/optional-stop", post(optional_stop))
         .route("/api/jog", post(jog))
         .route("/api/mdi", post(mdi))
         .route("/api/params", get(params).post(set_param))
@@ -538,6 +539,16 @@ struct OverrideBody {
 async fn override_(State(app): State<Arc<App>>, body: Bytes) -> Answer {
     let b: OverrideBody = parse(&body)?;
     app.ask(Command::Override(b.percent)).await.map(axum::Json)
+}
+
+#[derive(Deserialize)]
+struct SwitchBody {
+    on: bool,
+}
+
+async fn optional_stop(State(app): State<Arc<App>>, body: Bytes) -> Answer {
+    let b: SwitchBody = parse(&body)?;
+    app.ask(Command::OptionalStop(b.on)).await.map(axum::Json)
 }
 
 #[derive(Deserialize)]

@@ -91,6 +91,8 @@ pub enum Command {
     Reset,
     /// Feed override, %.
     Override(f64),
+    /// The optional-stop switch (M1 stops when on).
+    OptionalStop(bool),
     /// The parameter panel.
     Params,
     /// Set a parameter on one axis or all.
@@ -173,6 +175,10 @@ struct Ctx {
     trail: std::collections::VecDeque<(f64, [f64; 3])>,
     fault: Option<String>,
     connected: bool,
+    optional_stop: bool,
+    /// The operator asked for the hold the machine is in (else it is a program stop).
+    hold_requested: bool,
+    program_stop: Option<u32>,
     stop: Arc<AtomicBool>,
 }
 
@@ -231,6 +237,9 @@ impl<L: Link> Station<L> {
                 trail: Default::default(),
                 fault: None,
                 connected: true,
+                optional_stop: true,
+                hold_requested: false,
+                program_stop: None,
                 stop: s.stop,
             },
             session,
@@ -412,6 +421,8 @@ impl Ctx {
                 0.0
             },
             override_pct: self.override_pct,
+            optional_stop: self.optional_stop,
+            program_stop: self.program_stop,
             points: points(&m, &q, &pose, self.tool),
             standing,
         };
@@ -498,6 +509,11 @@ impl Ctx {
                 });
                 Ok(json!({"ok": true, "percent": p}))
             }
+            Command::OptionalStop(on) => {
+                // Takes effect for the M1s planned from now on (the look-ahead is short).
+                self.optional_stop = on;
+                Ok(json!({"ok": true, "optional_stop": on}))
+            }
             Command::Params => Ok(self.panel()),
             Command::SetParam { axis, name, value } => self.set_param(s, axis, &name, value),
             Command::Run { .. } | Command::Segments { .. } => {
@@ -561,6 +577,7 @@ impl Ctx {
             Command::Hold => match state {
                 Some(State::Running) => {
                     s.send(Msg::FeedHold);
+                    self.hold_requested = true;
                     self.out.event(Event::info("feed hold"));
                     Ok(json!({"ok": true}))
                 }
@@ -621,6 +638,10 @@ impl Ctx {
                 }
             };
         let progress = traj.progress.clone();
+        let lines = traj.lines.clone();
+        let stops = traj.stops.clone();
+        let optional = traj.optional_stop.clone();
+        optional.set(self.optional_stop);
         let scale = traj.feed_scale.clone();
         scale.set((self.override_pct / 100.0).max(1.0));
         self.job = Some(JobStatus {
@@ -647,15 +668,37 @@ impl Ctx {
                         j.t = t.traj_time as f64 / self.tick_hz as f64;
                     }
                 }
-                self.line = (p.line > 0).then_some(p.line);
+                let now = mon
+                    .last
+                    .map_or(0.0, |t| t.traj_time as f64 / self.tick_hz as f64);
+                self.line = job::executing_line(&lines, now).filter(|&l| l > 0);
                 self.feed_cmd = p.feed * 60.0;
+                optional.set(self.optional_stop);
+                if let Some(t) = mon.last {
+                    if t.state == State::Running {
+                        self.hold_requested = false;
+                        self.program_stop = None;
+                    } else if t.state == State::Holding
+                        && t.scale_permille == 0
+                        && !self.hold_requested
+                        && self.program_stop.is_none()
+                    {
+                        // Not our hold: the MCU reached a PAUSE segment (M0, or M1 with the
+                        // switch on) and waits for Resume.
+                        let line = job::stop_line(&stops, t.traj_time as u64).unwrap_or(0);
+                        self.program_stop = Some(line);
+                        self.out.event(Event::warn(format!(
+                            "program stop at line {line}: press Resume to go on"
+                        )));
+                    }
+                }
+                if self.program_stop.is_some() {
+                    self.line = self.program_stop;
+                }
                 // The tool of the section the machine executes (sections are planned ahead).
                 if tools.last().is_none_or(|&(_, l)| l != p.tool_length) {
                     tools.push((p.section_t0, p.tool_length));
                 }
-                let now = mon
-                    .last
-                    .map_or(0.0, |t| t.traj_time as f64 / self.tick_hz as f64);
                 let length = tools
                     .iter()
                     .rev()
@@ -671,6 +714,8 @@ impl Ctx {
         self.job = None;
         self.line = None;
         self.tool = Tool::NONE;
+        self.hold_requested = false;
+        self.program_stop = None;
         let msg = match &result {
             Ok(_) if o.completed => Event::info(format!(
                 "{name}: completed in {:.2} s (planned {:.2} s, efficiency {:.3}), contour error max {:.2} µm, following error max {:.1} µm",

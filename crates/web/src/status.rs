@@ -75,6 +75,10 @@ pub struct Status {
     pub feed_cmd_mm_min: f64,
     /// Feed override, %.
     pub override_pct: f64,
+    /// The optional-stop switch: whether M1 stops.
+    pub optional_stop: bool,
+    /// The line of the program stop (M0, M1) the machine waits at for `Resume`.
+    pub program_stop: Option<u32>,
     /// The linkage for the 3D view.
     pub points: Points,
     /// Where the machine stands, when it stands (idle, queue settled): the commanded counts and

@@ -120,11 +120,13 @@ pub(crate) fn machine_it<L: Link>(
     let mut traj = Trajectory::new(m, &prog.name, &prog.text, setup, tick_hz)
         .map_err(|e| miette::miette!("{e}"))?;
     let progress = traj.progress.clone();
+    let stops = traj.stops.clone();
     let mut monitor = Monitor::new(m.kinematics.home_pose());
     let wall = Instant::now();
     let sim_t0 = session.now().0;
     let mut held = false;
     let mut first_motion: Option<f64> = None;
+    let mut resuming = false;
     let result = job::execute(
         session,
         &mut traj,
@@ -138,6 +140,24 @@ pub(crate) fn machine_it<L: Link>(
                 .map_or(0.0, |t| t.traj_time as f64 / tick_hz as f64);
             inject(s, t);
             on_interrupt(s, &mut held, pb);
+            // A program stop (M0/M1) holds the MCU at rest; `run` has no operator to press
+            // Resume, so it goes on at once (`serve` waits for the button).
+            if mon.last.is_some_and(|t| t.state == State::Running) {
+                resuming = false;
+            }
+            if !held
+                && !resuming
+                && let Some(tel) = mon.last
+                && tel.state == State::Holding
+                && tel.scale_permille == 0
+            {
+                resuming = true;
+                let line = job::stop_line(&stops, tel.traj_time as u64).unwrap_or(0);
+                pb.println(format!(
+                    "program stop at line {line}: resuming (no operator in `run`)"
+                ));
+                s.send(Msg::Resume);
+            }
             if first_motion.is_none() && mon.last.is_some_and(|t| t.state == State::Running) {
                 first_motion = Some(wall.elapsed().as_secs_f64());
             }
