@@ -564,6 +564,16 @@ fn generated_comp(seed: u64) -> String {
         }
     }
     p.push_str("m2\n");
+    if seed % 5 == 0 {
+        // Inverse time: every feed move carries its F (rates from the programmed path).
+        let mut q = String::from("g93\n");
+        for line in p.lines() {
+            q.push_str(line);
+            let feed = ["g1 ", "g2 ", "g3 "].iter().any(|g| line.contains(g));
+            q.push_str(if feed { " f2.5\n" } else { "\n" });
+        }
+        return q;
+    }
     p
 }
 

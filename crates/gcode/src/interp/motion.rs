@@ -126,8 +126,12 @@ impl Core {
         let end = self.find_ends(block);
         if m == 10 && self.st.feed_mode == FeedMode::InverseTime {
             // G93: F is 1/minutes for this move; the rate is length × F
-            // (XYZ length, or ABC when only rotaries move), as LinuxCNC.
-            let cur = self.st.pos;
+            // (XYZ length, or ABC when only rotaries move), as LinuxCNC;
+            // with compensation moving the tool, from the programmed point.
+            let mut cur = self.st.pos;
+            if self.comp_active().is_some() && !self.st.comp_first {
+                cur[..3].copy_from_slice(&self.st.programmed);
+            }
             let d = |r: std::ops::Range<usize>| {
                 r.map(|i| (end[i] - cur[i]).powi(2)).sum::<f64>().sqrt()
             };
