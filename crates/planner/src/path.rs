@@ -25,6 +25,12 @@ pub(crate) const ROTATION_LENGTH: f64 = 100.0;
 /// Longest run merged by `G64 Q` (bounds the work per merged point).
 const MAX_MERGE: usize = 64;
 
+/// A tangent join at a rapid passes without a stop only if the slower feed is at least this
+/// share of the faster: a rapid plunging tangentially into a slow feed (V-carving: 333 → 2.5
+/// mm/s) is nearly a stop anyway, and the filtered profile could not be repaired under the
+/// step (efficiency 0.88 → 0.26 on a corpus V-carve); raster rows (100 ↔ 333 mm/s) pass.
+const RAPID_FEED_STEP: f64 = 0.2;
+
 /// Direction change (rad) below which a join counts as tangent.
 const TANGENT: f64 = 1e-6;
 
@@ -461,7 +467,8 @@ impl PathBuilder {
         // A tangent join (collinear raster moves, G1 → G0 → G1 along one line) needs no stop,
         // even next to a rapid: the path has no corner, only the feed cap changes, and the
         // envelope decelerates to the lower cap before it (LinuxCNC's TP blends rapids too).
-        if turn < TANGENT && !exact_stop {
+        let gentle = prev.feed.min(next.feed) >= RAPID_FEED_STEP * prev.feed.max(next.feed);
+        if turn < TANGENT && !exact_stop && (gentle || !(prev.rapid || next.rapid)) {
             self.emit(&prev, trim, prev.len, None);
             self.pending = Some((next, 0.0));
             return;

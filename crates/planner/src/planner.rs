@@ -427,6 +427,18 @@ impl<'k> Planner<'k> {
         // Joins without an arc are C² by construction (blends are G2 with their lines, lines
         // join lines only where tangent): nothing to cap, and knots may interpolate across.
         let mut join_smooth = self.grid.last().is_some_and(|g| !g.stop);
+        // The join point is also the start of this segment: its feed caps hold there too (a
+        // rapid running tangentially into a slow G1 must arrive at the G1's feed, not pass the
+        // join at the rapid's and slow down inside the G1).
+        if join_smooth
+            && let Some(prev) = self.segs.iter().rev().nth(1)
+            && (prev.feed != seg.feed || prev.ang_feed != seg.ang_feed)
+        {
+            let (gp, _, _) = self.point(&seg, seg.s0)?;
+            if let Some(last) = self.grid.last_mut() {
+                last.x_cart = last.x_cart.min(gp.x_cart);
+            }
+        }
         if self.grid.is_empty() {
             let (mut gp, ex, _) = self.point(&seg, seg.s0)?;
             gp.stop = true;

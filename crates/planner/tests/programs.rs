@@ -324,3 +324,43 @@ fn collinear_rapids_in_a_raster_row_do_not_stop() {
         figures("raster row", &plan, &rep)
     );
 }
+
+#[test]
+fn rapid_plunging_tangentially_into_a_slow_feed() {
+    // V-carving: G0 down to the surface, then G1 on down along the same line at a crawl, then
+    // across; and a G1 at one feed running tangentially into a G1 at a much lower one.
+    let mut moves = Vec::new();
+    for i in 0..4 {
+        let x = 10.0 * i as f64;
+        moves.push(Move::rapid(p(x, 0.0, Z + 2.5, 0.0, 0.0, 0.0), 4 * i + 1));
+        moves.push(Move::rapid(p(x, 0.0, Z, 0.0, 0.0, 0.0), 4 * i + 2));
+        moves.push(g64(
+            g1(p(x, 0.0, Z - 0.08, 0.0, 0.0, 0.0), 150.0, 4 * i + 3),
+            0.02,
+            0.0,
+        ));
+        moves.push(g64(
+            g1(p(x + 2.0, 0.5, Z - 0.1, 0.0, 0.0, 0.0), 150.0, 4 * i + 4),
+            0.02,
+            0.0,
+        ));
+    }
+    moves.push(g64(
+        g1(p(60.0, 0.5, Z - 0.1, 0.0, 0.0, 0.0), 6000.0, 20),
+        0.02,
+        0.0,
+    ));
+    moves.push(g64(
+        g1(p(62.0, 0.5, Z - 0.1, 0.0, 0.0, 0.0), 100.0, 21),
+        0.02,
+        0.0,
+    ));
+    let (plan, rep) = run(&moves);
+    assert_clean("plunge", &plan, &rep, 0.02);
+    assert_eq!(
+        plan.stats.unrepaired,
+        0,
+        "{}",
+        figures("plunge", &plan, &rep)
+    );
+}
