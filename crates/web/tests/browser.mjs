@@ -92,7 +92,8 @@ async function main() {
   page = context.pages()[0] || (await context.newPage());
   page.on('pageerror', (e) => { pageErrors.push(e.message); console.log(`[page error] ${e.message}`); });
   page.on('console', (m) => {
-    if ((m.type() === 'error' || m.type() === 'warning') && !/GL Driver Message/.test(m.text())) console.log(`[page console ${m.type()}] ${m.text()}`);
+    // Expected API answers (404 no program, 422 refusals) show up as "Failed to load resource".
+    if ((m.type() === 'error' || m.type() === 'warning') && !/GL Driver Message|Failed to load resource/.test(m.text())) console.log(`[page console ${m.type()}] ${m.text()}`);
   });
 
   // 1. Load: usable (the state and DRO show WebSocket data) within USABLE_MS.
@@ -108,10 +109,22 @@ async function main() {
   } catch {
     throw new Failed('the page shows no status from the WebSocket after 10 s');
   }
-  const usable = Date.now() - tLoad;
-  step(`page usable after ${usable} ms (state "${await state()}", DRO ${fmtDro(await dro())})`);
-  expect(usable <= USABLE_MS, `page usable after ${usable} ms, the target is ${USABLE_MS} ms`);
+  const seen = Date.now() - tLoad;
+  // The page's own clock: from the start of the navigation to the first status on screen.
+  const timeline = await page.evaluate(() => {
+    const nav = performance.getEntriesByType('navigation')[0];
+    const res = performance.getEntriesByType('resource').map((r) => `${r.name.replace(location.origin, '')} ${Math.round(r.responseEnd)}`);
+    return { usable: Math.round(window.hexaglideTelemetry.usableMs), html: nav ? Math.round(nav.responseEnd) : null, res,
+      usableAt: performance.timeOrigin + window.hexaglideTelemetry.usableMs };
+  });
+  // Usable: the wall-clock time from the test's request to open the page to the first status on
+  // screen (the page's own stamp; the test's polling over CDP may see it later under load).
+  const usable = Math.round(timeline.usableAt - tLoad);
+  step(`page usable after ${usable} ms (${timeline.usable} ms after the navigation start by the page's clock, html at ` +
+    `${timeline.html} ms; seen by the test after ${seen} ms; state "${await state()}", DRO ${fmtDro(await dro())})`);
   console.log(`PAGE_USABLE_MS=${usable}`);
+  if (usable > USABLE_MS) console.log(`  resources (ms): ${timeline.res.join(', ')}`);
+  expect(usable <= USABLE_MS, `page usable after ${usable} ms, the target is ${USABLE_MS} ms`);
   if ((await state()) !== 'idle') {
     await waitState('idle', 5000, 'the machine is idle at start');
   }
@@ -190,7 +203,8 @@ async function main() {
     const t = window.hexaglideTelemetry;
     const lat = t.latencies.slice(t0.n).sort((x, y) => x - y);
     const q = (f) => (lat.length ? lat[Math.min(lat.length - 1, Math.floor(f * lat.length))] : null);
-    return { rate: ((t.total - t0.total) * 1000) / (performance.now() - t0.at), n: lat.length, p50: q(0.5), p95: q(0.95), max: q(1) };
+    const r = (x) => (x === null ? null : Math.round(x));
+    return { rate: ((t.total - t0.total) * 1000) / (performance.now() - t0.at), n: lat.length, p50: r(q(0.5)), p95: r(q(0.95)), max: r(q(1)) };
   }, tel0);
   step(`telemetry during the job: ${tel.rate.toFixed(1)} status messages/s; DRO latency p50 ${tel.p50} ms, p95 ${tel.p95} ms, max ${tel.max} ms (${tel.n} samples)`);
   console.log(`TELEMETRY_HZ=${tel.rate.toFixed(1)} LATENCY_P50_MS=${tel.p50} LATENCY_P95_MS=${tel.p95} LATENCY_MAX_MS=${tel.max}`);

@@ -48,11 +48,20 @@ export function connect(handlers) {
   };
   function open() {
     timer = null;
-    try {
-      ws = new WebSocket(url());
-    } catch {
-      schedule();
-      return;
+    const early = window.hexaglideEarlySocket;
+    window.hexaglideEarlySocket = null;
+    let queued = [];
+    if (early && early.ws && !early.closed) {
+      // The socket index.html opened before the modules loaded.
+      ws = early.ws;
+      queued = early.queue;
+    } else {
+      try {
+        ws = new WebSocket(url());
+      } catch {
+        schedule();
+        return;
+      }
     }
     ws.onopen = () => {
       delay = 250;
@@ -69,6 +78,8 @@ export function connect(handlers) {
       schedule();
     };
     ws.onerror = () => { /* onclose follows */ };
+    if (ws.readyState === WebSocket.OPEN) ws.onopen();
+    for (const data of queued) ws.onmessage({ data });
   }
   function schedule() {
     if (timer) return;

@@ -25,8 +25,16 @@ const ui = {
 
 // ---------------------------------------------------------------- event log
 
-function log(level, text) {
+/** Appends to the event log. `key`: a refusal the server also reports as an event is shown once. */
+function log(level, text, key) {
+  const k = (key || text).replace(/\s*\(\d{3}\)$/, '').slice(-48);
+  const now = Date.now();
+  for (const old of [...$('log').children].slice(-6)) {
+    if (old.dataset.key === k && now - Number(old.dataset.at) < 3000) return;
+  }
   const li = document.createElement('li');
+  li.dataset.key = k;
+  li.dataset.at = String(now);
   li.className = level;
   const t = document.createElement('span');
   t.className = 't';
@@ -41,13 +49,17 @@ function log(level, text) {
 /** POST and log a failure with the server's `error` text; returns the result. */
 async function act(path, body, what) {
   const r = await post(path, body);
-  if (!r.ok) log('error', `${what || path}: ${r.error}${r.status ? ` (${r.status})` : ''}`);
+  if (!r.ok) log('error', `${what || path}: ${r.error}${r.status ? ` (${r.status})` : ''}`, r.error);
   return r;
 }
 
 // ---------------------------------------------------------------- DRO and state
 
-const fmt = (x, d) => (x === null || x === undefined || !Number.isFinite(x) ? '—' : x.toFixed(d));
+function fmt(x, d) {
+  if (x === null || x === undefined || !Number.isFinite(x)) return '—';
+  const t = x.toFixed(d);
+  return /^-0\.?0*$/.test(t) ? t.slice(1) : t; // no "-0.000"
+}
 
 function setText(id, text) {
   const el = $(id);
@@ -78,6 +90,11 @@ function noteTelemetry(s) {
 }
 
 function showStatus(s) {
+  if (!ui.status) {
+    // The page is usable: the machine is on screen (ms since the navigation started).
+    telemetry.usableMs = performance.now();
+    performance.mark('hexaglide-usable');
+  }
   ui.status = s;
   noteTelemetry(s);
   const st = STATES.includes(s.state) ? s.state : 'unknown';
@@ -125,9 +142,9 @@ function showStatus(s) {
     ui.view.setTrailRecording(s.state === 'running' || s.state === 'holding' || s.state === 'stopping');
     ui.view.setPoints(s.points);
   }
-  // A new job: the trail starts afresh.
+  // A new program run: the trail starts afresh (jogs and MDI moves add to it).
   const jobKey = s.job ? `${s.job.kind}:${s.job.name}` : null;
-  if (jobKey && jobKey !== ui.lastJobName && ui.view) ui.view.clearTrail();
+  if (jobKey && jobKey !== ui.lastJobName && s.job.kind === 'program' && ui.view) ui.view.clearTrail();
   ui.lastJobName = jobKey;
 }
 
@@ -329,7 +346,7 @@ function wireControls() {
   $('btn-start').addEventListener('click', async () => {
     const r = await post('/api/start');
     if (!r.ok) {
-      log('error', `start: ${r.error} (${r.status})`);
+      log('error', `start: ${r.error} (${r.status})`, r.error);
       if (r.status === 422 && r.body && r.body.problems) showCheck(r.body);
     }
   });
@@ -395,10 +412,11 @@ function wireControls() {
       mdi.value = '';
     } else {
       const probs = (r.body && r.body.problems) || [];
-      const detail = probs.map((p) => p.message).filter((t) => t && t !== r.error);
-      msg.textContent = `refused: ${r.error}${detail.length ? '\n' + detail.join('\n') : ''}`;
+      const detail = [...new Set(probs.map((p) => p.message))].filter((t) => t && !r.error.includes(t));
+      const more = detail.length > 3 ? `\n… ${detail.length - 3} more` : '';
+      msg.textContent = `refused: ${r.error}${detail.length ? '\n' + detail.slice(0, 3).join('\n') : ''}${more}`;
       msg.className = 'msg error';
-      log('error', `MDI ${line}: ${r.error} (${r.status})`);
+      log('error', `MDI ${line}: ${r.error} (${r.status})`, r.error);
     }
   });
 

@@ -5,14 +5,33 @@
 
 const TRAIL_MAX = 20000; // points kept in the executed trail
 
+/** True when WebGL runs on the CPU. */
+function isSoftwareGL() {
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2') || document.createElement('canvas').getContext('webgl');
+    if (!gl) return false;
+    const ext = gl.getExtension('WEBGL_debug_renderer_info');
+    const name = ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+    gl.getExtension('WEBGL_lose_context')?.loseContext();
+    return /swiftshader|llvmpipe|softpipe|software/i.test(String(name));
+  } catch {
+    return false;
+  }
+}
+
 export function createView(container, THREE, OrbitControls) {
+  // Without a GPU (SwiftShader, llvmpipe) every frame costs the CPU the machine's other work
+  // needs, and the DRO's latency with it: no antialiasing and at most 12 frames/s there.
+  const software = isSoftwareGL();
+  const frameMs = software ? 80 : 33;
   let renderer;
   try {
-    renderer = new THREE.WebGLRenderer({ antialias: true });
+    renderer = new THREE.WebGLRenderer({ antialias: !software, powerPreference: 'low-power' });
   } catch (e) {
     throw new Error('WebGL is not available in this browser (' + e.message + ')');
   }
-  renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+  renderer.setPixelRatio(software ? 1 : Math.min(window.devicePixelRatio || 1, 2));
+  container.dataset.gl = software ? 'software' : 'gpu';
   renderer.setClearColor(0x0b0d10, 1);
   container.appendChild(renderer.domElement);
 
@@ -44,8 +63,11 @@ export function createView(container, THREE, OrbitControls) {
   const trailGeom = new THREE.BufferGeometry();
   trailGeom.setAttribute('position', new THREE.BufferAttribute(trailPos, 3));
   trailGeom.setDrawRange(0, 0);
-  const trail = new THREE.Line(trailGeom, new THREE.LineBasicMaterial({ color: 0xff4fd8 }));
+  // Toolpath and trail are drawn over the machine (no depth test), as in CAM viewers: the
+  // tool works under the platform, which would hide them.
+  const trail = new THREE.Line(trailGeom, new THREE.LineBasicMaterial({ color: 0xff4fd8, depthTest: false, transparent: true }));
   trail.frustumCulled = false;
+  trail.renderOrder = 11;
   scene.add(trail);
   let trailN = 0;
   let cameraSet = false;
@@ -75,7 +97,7 @@ export function createView(container, THREE, OrbitControls) {
 
   function frame(now) {
     requestAnimationFrame(frame);
-    if (!dirty || now - lastRender < 40) return; // ≤ 25 frames/s: software WebGL is dear
+    if (!dirty || now - lastRender < frameMs) return;
     dirty = false;
     lastRender = now;
     const t = performance.now();
@@ -188,7 +210,7 @@ export function createView(container, THREE, OrbitControls) {
     for (let k = 0; k < n; k++) idx.push(0, 1 + k, 1 + ((k + 1) % n));
     platGeom.setIndex(idx);
     const plate = new THREE.Mesh(platGeom, new THREE.MeshStandardMaterial({
-      color: 0x8895a7, metalness: 0.5, roughness: 0.5, side: THREE.DoubleSide, transparent: true, opacity: 0.85,
+      color: 0x8895a7, metalness: 0.5, roughness: 0.5, side: THREE.DoubleSide, transparent: true, opacity: 0.7,
     }));
     plate.frustumCulled = false;
     machineGroup.add(plate);
@@ -208,7 +230,8 @@ export function createView(container, THREE, OrbitControls) {
     const toolLine = new THREE.Line(toolGeom, new THREE.LineBasicMaterial({ color: 0xffe066 }));
     toolLine.frustumCulled = false;
     machineGroup.add(toolLine);
-    const tip = new THREE.Mesh(new THREE.SphereGeometry(7, 12, 8), new THREE.MeshBasicMaterial({ color: 0xff3b3b }));
+    const tip = new THREE.Mesh(new THREE.SphereGeometry(7, 12, 8), new THREE.MeshBasicMaterial({ color: 0xff3b3b, depthTest: false, transparent: true }));
+    tip.renderOrder = 12;
     machineGroup.add(tip);
 
     m = { n, sliders, rods, balls, sballs, order, platPos, platGeom, outlinePos, outlineGeom, spindle, toolPos, toolGeom, tip };
@@ -324,13 +347,16 @@ export function createView(container, THREE, OrbitControls) {
     if (feed.length) {
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', new THREE.Float32BufferAttribute(feed, 3));
-      pathGroup.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: 0x39d0ff })));
+      const l = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: 0x39d0ff, depthTest: false, transparent: true, opacity: 0.9 }));
+      l.renderOrder = 10;
+      pathGroup.add(l);
     }
     if (rapid.length) {
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', new THREE.Float32BufferAttribute(rapid, 3));
-      const l = new THREE.LineSegments(g, new THREE.LineDashedMaterial({ color: 0xff9f43, dashSize: 10, gapSize: 7 }));
+      const l = new THREE.LineSegments(g, new THREE.LineDashedMaterial({ color: 0xff9f43, dashSize: 10, gapSize: 7, depthTest: false, transparent: true }));
       l.computeLineDistances();
+      l.renderOrder = 10;
       pathGroup.add(l);
     }
     dirty = true;
