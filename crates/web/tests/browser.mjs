@@ -136,7 +136,7 @@ async function main() {
   const name = files.includes('circle_r100_f5000.ngc') ? 'circle_r100_f5000.ngc' : files[0];
   step(`open list: ${files.join(', ')}; opening ${name}`);
   await page.selectOption('#program-select', name);
-  await page.waitForFunction((n) => document.querySelector('#program-name').textContent === n &&
+  await page.waitForFunction((n) => document.querySelector('#program-name').textContent.startsWith(n) &&
     document.querySelectorAll('#program .ln').length > 0, name, { timeout: 5000 })
     .catch(async () => { throw new Failed(`program ${name} not shown after opening; events:\n${await lastLog(4)}`); });
   step(`program shown: ${await page.locator('#program .ln').count()} lines`);

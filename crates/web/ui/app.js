@@ -125,6 +125,14 @@ function showStatus(s) {
   }
   setText('dro-line', s.line ? String(s.line) : '—');
   setText('fault', s.fault || '');
+  const ps = $('program-stop');
+  if (s.program_stop) {
+    setText('program-stop', `program stop at line ${s.program_stop} — Resume to go on`);
+    ps.hidden = false;
+  } else if (!ps.hidden) {
+    ps.hidden = true;
+  }
+  if (typeof s.optional_stop === 'boolean' && !optionalStopPending) $('optional-stop').checked = s.optional_stop;
 
   // The override slider follows the machine unless the operator is dragging it.
   if (!overrideDragging && s.override_pct !== undefined) {
@@ -180,7 +188,7 @@ function showProgram(p) {
     updateButtons();
     return;
   }
-  setText('program-name', p.name);
+  setText('program-name', p.name + (p.truncated ? ' (toolpath preview truncated)' : ''));
   const lines = (p.text || '').split(/\r?\n/);
   if (lines.length > 1 && lines[lines.length - 1] === '') lines.pop();
   const frag = document.createDocumentFragment();
@@ -311,6 +319,7 @@ async function loadProgramList() {
 // ---------------------------------------------------------------- controls
 
 let overrideDragging = false;
+let optionalStopPending = false;
 let overrideTimer = null;
 
 function wireControls() {
@@ -347,7 +356,12 @@ function wireControls() {
     const r = await post('/api/start');
     if (!r.ok) {
       log('error', `start: ${r.error} (${r.status})`, r.error);
-      if (r.status === 422 && r.body && r.body.problems) showCheck(r.body);
+      // 422: the program has problems; the answer carries the check ({"error", "check"}).
+      const c = r.body && (r.body.check || (r.body.problems ? r.body : null));
+      if (r.status === 422 && c) {
+        if (ui.program) ui.program.check = c;
+        showCheck(c);
+      }
     }
   });
   $('btn-hold').addEventListener('click', () => act('/api/hold', {}, 'feed hold'));
@@ -355,6 +369,14 @@ function wireControls() {
   $('btn-abort').addEventListener('click', () => act('/api/abort', {}, 'abort'));
   $('btn-estop').addEventListener('click', () => act('/api/estop', {}, 'E-STOP'));
   $('btn-reset').addEventListener('click', () => act('/api/reset', {}, 'reset'));
+
+  $('optional-stop').addEventListener('change', async (ev) => {
+    optionalStopPending = true;
+    const r = await act('/api/optional-stop', { on: ev.target.checked }, 'optional stop');
+    optionalStopPending = false;
+    if (r.ok) log('info', `optional stop (M1) ${ev.target.checked ? 'on' : 'off'}`);
+    else ev.target.checked = !ev.target.checked;
+  });
 
   const ov = $('override');
   const sendOverride = () => {
