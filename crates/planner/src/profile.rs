@@ -17,6 +17,7 @@
 //! Integrals are kept relative to a base (t_b, s_b) that moves with the window, so values stay
 //! small and the filtered s keeps ~1e-12 mm precision on long programs.
 
+use std::cell::Cell;
 use std::collections::VecDeque;
 
 /// One piece of s_r: s = s0 + v0·τ + a·τ²/2 for τ ∈ [0, dt).
@@ -42,6 +43,8 @@ pub(crate) struct Raw {
     /// End of the last piece.
     pub t_end: f64,
     pub s_end: f64,
+    /// Where the last two `filtered` lookups (at t and t − T) found their pieces.
+    hints: [Cell<usize>; 2],
 }
 
 /// Filtered state at a time.
@@ -63,6 +66,7 @@ impl Raw {
             s_b: 0.0,
             t_end: 0.0,
             s_end: 0.0,
+            hints: [Cell::new(0), Cell::new(0)],
         }
     }
 
@@ -94,20 +98,36 @@ impl Raw {
         (p.s0 - self.s_b) * tau + p.v0 * tau * tau / 2.0 + p.a * tau * tau * tau / 6.0
     }
 
-    /// Index of the piece containing t (clamped to the history).
+    /// Index of the piece containing t (clamped to the history): the last piece with t0 ≤ t.
+    /// `hint` is where the previous query of the same caller ended; knots query increasing
+    /// times, so the answer is almost always that piece or the next one (the binary search
+    /// was 6 % of the planner's instructions).
     #[inline]
-    fn find(&self, t: f64) -> Option<usize> {
-        if self.pieces.is_empty() {
+    fn find(&self, t: f64, hint: &Cell<usize>) -> Option<usize> {
+        let n = self.pieces.len();
+        if n == 0 {
             return None;
         }
-        let i = self.pieces.partition_point(|p| p.t0 <= t);
-        Some(i.saturating_sub(1))
+        let h = hint.get();
+        for i in h..(h + 3).min(n) {
+            let starts = self.pieces[i].t0 <= t || i == 0;
+            if starts && (i + 1 == n || self.pieces[i + 1].t0 > t) {
+                hint.set(i);
+                return Some(i);
+            }
+            if !starts {
+                break;
+            }
+        }
+        let i = self.pieces.partition_point(|p| p.t0 <= t).saturating_sub(1);
+        hint.set(i);
+        Some(i)
     }
 
     /// (s_r, ṡ_r, s̈_r, ∫(s_r − s_b)) at t. Before the history the machine rests at its start;
     /// after it, at its end.
-    fn raw(&self, t: f64) -> (f64, f64, f64, f64) {
-        let Some(i) = self.find(t) else {
+    fn raw(&self, t: f64, hint: &Cell<usize>) -> (f64, f64, f64, f64) {
+        let Some(i) = self.find(t, hint) else {
             return (
                 self.s_end,
                 0.0,
@@ -135,14 +155,14 @@ impl Raw {
 
     /// The raw position at t.
     pub fn raw_s(&self, t: f64) -> f64 {
-        self.raw(t).0
+        self.raw(t, &Cell::new(0)).0
     }
 
     /// The filtered state at t (needs the history back to t − T).
     pub fn filtered(&self, t: f64) -> State {
         let w = self.window;
-        let (s1, v1, a1, i1) = self.raw(t);
-        let (s0, v0, a0, i0) = self.raw(t - w);
+        let (s1, v1, a1, i1) = self.raw(t, &self.hints[0]);
+        let (s0, v0, a0, i0) = self.raw(t - w, &self.hints[1]);
         State {
             s: self.s_b + (i1 - i0) / w,
             v: (s1 - s0) / w,
