@@ -129,7 +129,29 @@ async function main() {
     await waitState('idle', 5000, 'the machine is idle at start');
   }
 
-  // 2. Open: circle_r100_f5000.ngc (≈ 17 s), else the first program of the list.
+  // 2. Upload a program with an unreachable move: the check marks the problem at its line, a
+  // click on the problem scrolls to it, and Start is refused.
+  const bad = 'G21 G90 G54\nG0 X0 Y0 Z5\nG1 X1500 F3000\nM2\n';
+  await page.setInputFiles('#upload', { name: 'unreachable.ngc', mimeType: 'text/plain', buffer: Buffer.from(bad) });
+  await page.waitForFunction(() => document.querySelector('#program-name').textContent.startsWith('unreachable.ngc'), null, { timeout: 5000 })
+    .catch(async () => { throw new Failed(`uploaded program not shown; events:\n${await lastLog(4)}`); });
+  await page.click('#btn-check');
+  await page.waitForFunction(() => document.querySelector('#check-result').dataset.ok !== undefined, null, { timeout: 30000 })
+    .catch(async () => { throw new Failed(`no check result for the uploaded program; events:\n${await lastLog(4)}`); });
+  expect((await page.locator('#check-result').getAttribute('data-ok')) === 'false', 'the check of an unreachable move passed');
+  const marked = await page.locator('#program .ln.problem').evaluateAll((ls) => ls.map((l) => Number(l.dataset.line)));
+  const problem = await page.locator('#problems li').first().textContent();
+  step(`check of the upload: ${await text('#check-result')}; lines marked: ${marked.join(', ')}; first: ${problem}`);
+  expect(marked.includes(3), `the problem is not marked at line 3 (marked: ${marked.join(', ') || 'none'})`);
+  await page.locator('#problems li').first().click();
+  expect((await page.locator('#program .ln.flash').count()) === 1, 'a click on the problem does not point at its line');
+  await page.click('#btn-start');
+  await page.waitForFunction(() => [...document.querySelectorAll('#log li.error, #log li.warn')].some((li) => /start|cannot run/i.test(li.textContent)),
+    null, { timeout: 5000 }).catch(() => { throw new Failed('Start of a program with problems: no refusal in the log'); });
+  expect((await state()) === 'idle', `a program with problems started: state "${await state()}"`);
+  step('start of the program with problems refused');
+
+  // 3. Open: circle_r100_f5000.ngc (≈ 17 s), else the first program of the list.
   await page.waitForFunction(() => document.querySelectorAll('#program-select option').length > 1, null, { timeout: 5000 })
     .catch(() => { throw new Failed('the "Open" list (#program-select) has no programs'); });
   const files = await page.locator('#program-select option').evaluateAll((os) => os.map((o) => o.value).filter(Boolean));
@@ -141,7 +163,7 @@ async function main() {
     .catch(async () => { throw new Failed(`program ${name} not shown after opening; events:\n${await lastLog(4)}`); });
   step(`program shown: ${await page.locator('#program .ln').count()} lines`);
 
-  // 3. Check.
+  // 4. Check.
   await page.click('#btn-check');
   await page.waitForFunction(() => document.querySelector('#check-result').dataset.ok !== undefined, null, { timeout: 30000 })
     .catch(async () => { throw new Failed(`no check result after 30 s; events:\n${await lastLog(4)}`); });
@@ -150,7 +172,7 @@ async function main() {
   expect((await page.locator('#check-result').getAttribute('data-ok')) === 'true',
     `check of ${name} failed: ${checkText}; problems:\n${(await page.locator('#problems li').allTextContents()).join('\n')}`);
 
-  // 4. Start; the DRO moves.
+  // 5. Start; the DRO moves.
   const tel0 = await page.evaluate(() => ({ total: window.hexaglideTelemetry.total, n: window.hexaglideTelemetry.latencies.length, at: performance.now() }));
   await page.click('#btn-start');
   await waitState('running', 5000, 'after Start');
@@ -168,7 +190,7 @@ async function main() {
   expect(hl === 1, `the current line is not highlighted in the program view (${hl} highlighted, DRO line "${line}")`);
   await sleep(1000);
 
-  // 5. Feed hold: the state shows it and the DRO stands.
+  // 6. Feed hold: the state shows it and the DRO stands.
   await page.click('#btn-hold');
   await waitState('holding', 5000, 'after Feed hold');
   step('holding');
@@ -180,7 +202,7 @@ async function main() {
   expect(maxDiff(h1, h2) < 0.01, `the DRO still changes in feed hold (by ${maxDiff(h1, h2).toFixed(4)})`);
   expect((await state()) === 'holding', `state left "holding" by itself: "${await state()}"`);
 
-  // 6. Resume, and let it finish.
+  // 7. Resume, and let it finish.
   await page.click('#btn-resume');
   await waitState('running', 5000, 'after Resume');
   await sleep(500);
@@ -211,7 +233,7 @@ async function main() {
   expect(tel.rate >= 30, `status messages at ${tel.rate.toFixed(1)} Hz during the job, the target is ≥ 30 Hz`);
   if (tel.n > 0) expect(tel.p50 <= 100, `DRO latency ${tel.p50} ms (median) behind the machine, the target is ≤ 100 ms`);
 
-  // 7. MDI: an unreachable move is refused with a message on the page; the machine stays idle.
+  // 8. MDI: an unreachable move is refused with a message on the page; the machine stays idle.
   const before = await dro();
   await page.fill('#mdi', 'G0 X5000');
   await page.press('#mdi', 'Enter');
@@ -225,7 +247,7 @@ async function main() {
   expect((await state()) === 'idle', `state after a refused MDI line: "${await state()}"`);
   expect(maxDiff(before, await dro()) < 0.01, 'the machine moved after a refused MDI line');
 
-  // 8. A jog that stays in the workspace: X +1 mm.
+  // 9. A jog that stays in the workspace: X +1 mm.
   await page.selectOption('#jog-step', '1');
   const j0 = await dro();
   await page.click('#jog-x-plus');
@@ -235,12 +257,45 @@ async function main() {
   await waitState('idle', 5000, 'after the jog');
   step(`jog X+1: X ${j0[0].toFixed(3)} → ${await text('#dro-x')}`);
 
-  // 9. The parameter panel is filled from GET /api/params.
+  // 10. The parameter panel, filled from GET /api/params: an out-of-range value is refused and
+  // shown, a valid one (Kp of slider 1 to its own value) accepted.
   const rows = await page.locator('#params tbody tr').count();
   step(`parameter panel: ${rows} rows`);
   expect(rows > 0, 'the parameter panel is empty');
+  const kp = page.locator('#params tbody tr[data-name="kp"] input').first();
+  if ((await kp.count()) === 1) {
+    const orig = await kp.inputValue();
+    await kp.fill('-1');
+    await kp.press('Enter');
+    await page.waitForFunction(() => document.querySelector('#params tbody tr[data-name="kp"] input.refused'), null, { timeout: 5000 })
+      .catch(() => { throw new Failed('Kp = -1 on slider 1: no refusal shown in the parameter panel'); });
+    step(`Kp = -1 refused: ${(await page.locator('#log li.error').last().textContent()).replace(/^\S+\s+/, '')}`);
+    await page.waitForFunction(() => !document.querySelector('#params tbody tr[data-name="kp"] input.refused'), null, { timeout: 5000 });
+    // A small change and back (the panel is redrawn from the answer each time).
+    for (const v of [String(Number(orig) * 1.01), orig]) {
+      await kp.fill(v);
+      await kp.press('Enter');
+      // Accepted: the panel is redrawn from the answer with the new value, nothing refused.
+      await page.waitForFunction((x) => {
+        const i = document.querySelector('#params tbody tr[data-name="kp"] input');
+        return i.value === x && i.dataset.orig === x && !i.classList.contains('refused');
+      }, String(Number(v)), { timeout: 5000 })
+        .catch(async () => { throw new Failed(`Kp = ${v} on slider 1 not accepted; events:\n${await lastLog(3)}`); });
+    }
+    step(`Kp on slider 1: ${Number(orig) * 1.01} then ${orig} accepted`);
+  }
 
-  // 10. The 3D view has drawn the machine; then the screenshot.
+  // 11. E-stop, then Reset: back to idle where it stood.
+  const e0 = await dro();
+  await page.click('#btn-estop');
+  await waitState(['estop', 'faulted'], 5000, 'after E-STOP');
+  step(`E-STOP: state "${await state()}"`);
+  await page.click('#btn-reset');
+  await waitState('idle', 5000, 'after Reset');
+  expect(maxDiff(e0.slice(0, 3), (await dro()).slice(0, 3)) < 0.05, 'the machine moved through E-STOP and Reset');
+  step('reset: idle');
+
+  // 12. The 3D view has drawn the machine; then the screenshot.
   await page.waitForFunction(() => document.querySelector('#view3d').dataset.rendered !== '0', null, { timeout: 5000 }).catch(() => {});
   const rendered = await page.locator('#view3d').getAttribute('data-rendered');
   expect(rendered === '1', `the 3D view did not draw the machine: ${await text('#view3d-notice') || 'no frame rendered'}`);

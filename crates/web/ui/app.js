@@ -25,9 +25,9 @@ const ui = {
 
 // ---------------------------------------------------------------- event log
 
-/** Appends to the event log. `key`: a refusal the server also reports as an event is shown once. */
+/** Appends to the event log. `key`: the same text the server also sent as an event (within 3 s) is shown once. */
 function log(level, text, key) {
-  const k = (key || text).replace(/\s*\(\d{3}\)$/, '').slice(-48);
+  const k = key || text;
   const now = Date.now();
   for (const old of [...$('log').children].slice(-6)) {
     if (old.dataset.key === k && now - Number(old.dataset.at) < 3000) return;
@@ -535,8 +535,7 @@ async function setParam(name, axis, inp) {
   }
   const r = await post('/api/params', { axis, name, value });
   if (r.ok) {
-    log('info', `parameter ${name}${axis === null ? ' (all)' : ' axis ' + (axis + 1)} = ${value}`);
-    showParams(r.body);
+    showParams(r.body); // the server's event logs the change
   } else {
     log('error', `parameter ${name}${axis === null ? ' (all)' : ' axis ' + (axis + 1)} = ${value}: ${r.error}`);
     inp.classList.add('refused');
