@@ -285,7 +285,15 @@ async function main() {
     step(`Kp on slider 1: ${Number(orig) * 1.01} then ${orig} accepted`);
   }
 
-  // 11. E-stop, then Reset: back to idle where it stood.
+  // 11. Feed override: the slider sets it, the status reports it back.
+  for (const pct of ['80', '100']) {
+    await page.locator('#override').fill(pct);
+    await page.waitForFunction((p) => document.getElementById('dro-override').textContent === `${p} %`, pct, { timeout: 5000 })
+      .catch(async () => { throw new Failed(`feed override ${pct} %: the status shows "${await text('#dro-override')}"`); });
+  }
+  step('feed override 80 % and back to 100 %: reported by the status');
+
+  // 12. E-stop, then Reset: back to idle where it stood.
   const e0 = await dro();
   await page.click('#btn-estop');
   await waitState(['estop', 'faulted'], 5000, 'after E-STOP');
@@ -295,7 +303,7 @@ async function main() {
   expect(maxDiff(e0.slice(0, 3), (await dro()).slice(0, 3)) < 0.05, 'the machine moved through E-STOP and Reset');
   step('reset: idle');
 
-  // 12. The 3D view has drawn the machine; then the screenshot.
+  // 13. The 3D view has drawn the machine; then the screenshot.
   await page.waitForFunction(() => document.querySelector('#view3d').dataset.rendered !== '0', null, { timeout: 5000 }).catch(() => {});
   const rendered = await page.locator('#view3d').getAttribute('data-rendered');
   expect(rendered === '1', `the 3D view did not draw the machine: ${await text('#view3d-notice') || 'no frame rendered'}`);

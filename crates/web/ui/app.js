@@ -135,7 +135,7 @@ function showStatus(s) {
   if (typeof s.optional_stop === 'boolean' && !optionalStopPending) $('optional-stop').checked = s.optional_stop;
 
   // The override slider follows the machine unless the operator is dragging it.
-  if (!overrideDragging && s.override_pct !== undefined) {
+  if (!overrideDragging && performance.now() > overrideQuietUntil && s.override_pct !== undefined) {
     $('override').value = String(Math.round(s.override_pct));
     setText('override-value', `${Math.round(s.override_pct)} %`);
   }
@@ -319,6 +319,7 @@ async function loadProgramList() {
 // ---------------------------------------------------------------- controls
 
 let overrideDragging = false;
+let overrideQuietUntil = 0; // the slider ignores the status until the change it sent is back
 let optionalStopPending = false;
 let overrideTimer = null;
 
@@ -381,17 +382,19 @@ function wireControls() {
   const ov = $('override');
   const sendOverride = () => {
     overrideTimer = null;
+    overrideQuietUntil = performance.now() + 1000;
     act('/api/override', { percent: Number(ov.value) }, 'override');
   };
   ov.addEventListener('pointerdown', () => { overrideDragging = true; });
   ov.addEventListener('pointerup', () => { overrideDragging = false; });
   ov.addEventListener('input', () => {
+    overrideQuietUntil = performance.now() + 1000;
     setText('override-value', `${ov.value} %`);
     if (!overrideTimer) overrideTimer = setTimeout(sendOverride, 80);
   });
   ov.addEventListener('change', () => {
     overrideDragging = false;
-    if (overrideTimer) { clearTimeout(overrideTimer); }
+    if (overrideTimer) { clearTimeout(overrideTimer); overrideTimer = null; }
     sendOverride();
   });
 
