@@ -16,7 +16,7 @@
 //!    sets and a forward pass the time-optimal ṡ(s) (Pham & Pham, IEEE T-RO 34(3), 2018;
 //!    box constraints solved in closed form, notes-planning.md §3.3). Jerk enters the envelope
 //!    as speed caps from the geometric terms q‴·ṡ³ and p‴·ṡ³ and at curvature steps.
-//! 3. **Jerk** (`profile.rs`): the envelope's s(t) is averaged over a window T = 1.5·A/J (FIR
+//! 3. **Jerk** (`profile.rs`): the envelope's s(t) is averaged over a window T = 2A/J (FIR
 //!    kinematic smoothing: Biagiotti & Melchiorri 2012; Tajima & Sencer 2016), which bounds s⃛
 //!    and keeps the path; every stop gets a standstill of T so the averaged motion stops exactly
 //!    there, and every dip of the envelope (a corner) is held for T (`topp::erode`) so the
@@ -28,7 +28,10 @@
 //!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
 //!    window, not on the program (6 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
 //! 5. **Output** (`output.rs`): knots every `knot_period` with exact IK position and velocity of
-//!    every joint; joints follow cubic Hermite segments between them; `verify.rs` samples those
+//!    every joint (q′ and q″ at a knot are the Hermite interpolation, in s, of the exact values
+//!    at the grid points around it wherever the path between them is C²; across stops,
+//!    corners and curvature steps they are evaluated exactly); joints follow cubic Hermite
+//!    segments between knots; `verify.rs` samples those
 //!    at the servo period, maps them back by FK and measures everything against the limits and
 //!    the programmed path.
 //! 6. **Bound and baseline**, same grid, same windows: T*₂ (all velocity and acceleration
@@ -39,11 +42,19 @@
 //! - Arcs are not blended: a non-tangent corner next to an arc stops, and a tangent line–arc or
 //!   arc–arc join is taken at the speed where the step of q″·ṡ² is ≤ J × servo period. Programs
 //!   of many short arcs (trochoidal, spirals) therefore run far below the bound.
-//! - Blending every chord corner of dense CAM makes the curvature oscillate; its geometric jerk
-//!   caps the speed (efficiency ≈ 0.6–0.7 where the jerk-free bound ignores it). A smoothing
-//!   spline through CAM points would be the cure.
+//! - Dense CAM polylines stay far from the bound (corpus engravings and 3-D rasters 0.2–0.6):
+//!   each blended chord corner is a bump of curvature 0 → κ → 0 over one chord, so the
+//!   envelope has a dip at every vertex, which the jerk-free bound T*₂ follows exactly but a
+//!   filtered profile must hold for T (`topp::erode`). A per-interval breakdown (bound time vs
+//!   envelope time per grid interval, attributed to the binding cap) put 85–95 % of the time
+//!   lost on such programs in those dip holds and their repairs, < 2 % in the geometric-jerk
+//!   caps and the rest in the filter's standstills at stops. The cure is geometric: a
+//!   curvature-continuous fit of runs of CAM points within the tolerance (e.g. Sencer,
+//!   Ishizaki & Shamoto, IJAMT 2015; Yuen, Zhang & Altintas, IJMTM 2013), not yet done.
 //! - The jerk limit is held by the filter window plus checks at knots (2 ms) and grid points;
-//!   a jerk peak shorter than a knot period can pass unchecked (`verify` measures it).
+//!   a jerk peak shorter than a knot period can pass unchecked (`verify` measures it: ≤ 1.01
+//!   on every test; on the corpus, a few programs of tiny blended segments still reach
+//!   1.06–2.5 where the repair rounds run out).
 //!
 //! Rejected: Cartesian planning derated by one global factor so that no slider exceeds its
 //! limit (LinuxCNC with non-trivial kinematics today). It runs the whole program at its worst

@@ -112,11 +112,10 @@ pub struct Config {
     /// TOPP-RA passes per window; the controller can switch them off).
     pub figures: bool,
     /// Jerk-filter window in units of A/J (`Limits::fir_window`): each stop or sharp corner
-    /// costs about this window over the bound. 1.5: a stop or a corner swings s̈ by at most
-    /// A (a full −A…+A swing within T is rare and is caught by the knot checks and repaired);
-    /// 2 covered every swing a priori but cost 0.03 s more per stop and per dip (efficiency
-    /// +0.01…+0.05 on the tests and corpus programs, no new violation); 1.25 left violations
-    /// the repair could not remove on a corpus engraving.
+    /// costs about this window over the bound. 2 covers a full −A…+A swing of the raw s̈ a
+    /// priori. 1.5 (a stop or a corner swings A; the knot checks repair the rest) gained
+    /// +0.01…+0.06 efficiency on the tests and the corpus, but left a joint jerk of 1.13× on a
+    /// corpus program and knots the repair could not fix on others: rejected.
     pub filter_factor: f64,
 }
 
@@ -135,7 +134,7 @@ impl Default for Config {
             orientation_tolerance: 0.002,
             check_step: 5.0,
             max_repairs: 16,
-            filter_factor: 1.5,
+            filter_factor: 2.0,
             figures: true,
         }
     }

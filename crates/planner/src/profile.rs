@@ -6,8 +6,7 @@
 //!   s(t) = (1/T)·∫_{t−T}^{t} s_r(τ) dτ,  ṡ = (s_r(t) − s_r(t−T))/T,  s̈ = (ṡ_r(t) − ṡ_r(t−T))/T,
 //!
 //! so s⃛ = (s̈_r(t) − s̈_r(t−T))/T is bounded by the spread of s̈_r over T: with T = 2·A/J a
-//! full swing −A…+A gives exactly J, with the default T = 1.5·A/J a swing of 1.5·A (a stop or
-//! a corner swings A; the knot checks catch and repair the rest) (FIR kinematic smoothing, Tajima & Sencer, IJMTM 2016;
+//! full swing −A…+A gives exactly J (FIR kinematic smoothing, Tajima & Sencer, IJMTM 2016;
 //! Biagiotti & Melchiorri, "FIR filters for online trajectory planning with time- and
 //! frequency-domain specifications", Control Eng. Practice 2012). The filtered s is a
 //! reparameterisation of the same path, so the path is never left; a standstill of T in s_r at
