@@ -12,11 +12,14 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 
-const [url, shot] = process.argv.slice(2);
+const [url, shot, mode] = process.argv.slice(2);
 if (!url || !shot) {
-  console.error('usage: node browser.mjs URL SCREENSHOT.png');
+  console.error('usage: node browser.mjs URL SCREENSHOT.png [--quick]');
   process.exit(2);
 }
+// --quick: load the page, see the status, the parameters (an authorised fetch) and the 3D view
+// (three.js through the cookie), take the screenshot; no job. For the server with a token.
+const QUICK = mode === '--quick';
 const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
 const USABLE_MS = Number(process.env.USABLE_MS || 1000); // the issue's target: usable within 1 s
 
@@ -127,6 +130,17 @@ async function main() {
   expect(usable <= USABLE_MS, `page usable after ${usable} ms, the target is ${USABLE_MS} ms`);
   if ((await state()) !== 'idle') {
     await waitState('idle', 5000, 'the machine is idle at start');
+  }
+  if (QUICK) {
+    await page.waitForFunction(() => document.querySelectorAll('#params tbody tr').length > 0, null, { timeout: 5000 })
+      .catch(async () => { throw new Failed(`the parameter panel stays empty; events:\n${await lastLog(4)}`); });
+    await page.waitForFunction(() => document.querySelectorAll('#program-select option').length > 1, null, { timeout: 5000 })
+      .catch(async () => { throw new Failed(`the "Open" list stays empty; events:\n${await lastLog(4)}`); });
+    step(`parameters: ${await page.locator('#params tbody tr').count()} rows; programs: ${await page.locator('#program-select option').count() - 1}`);
+    await screenshot();
+    expect(pageErrors.length === 0, `uncaught errors in the page: ${pageErrors.join('; ')}`);
+    step('all expectations met');
+    return;
   }
 
   // 2. Upload a program with an unreachable move: the check marks the problem at its line, a
@@ -304,6 +318,13 @@ async function main() {
   step('reset: idle');
 
   // 13. The 3D view has drawn the machine; then the screenshot.
+  await screenshot();
+
+  expect(pageErrors.length === 0, `uncaught errors in the page: ${pageErrors.join('; ')}`);
+  step('all expectations met');
+}
+
+async function screenshot() {
   await page.waitForFunction(() => document.querySelector('#view3d').dataset.rendered !== '0', null, { timeout: 5000 }).catch(() => {});
   const rendered = await page.locator('#view3d').getAttribute('data-rendered');
   expect(rendered === '1', `the 3D view did not draw the machine: ${await text('#view3d-notice') || 'no frame rendered'}`);
@@ -311,9 +332,6 @@ async function main() {
   fs.mkdirSync(path.dirname(path.resolve(shot)), { recursive: true });
   await page.screenshot({ path: shot, fullPage: true });
   step(`screenshot: ${shot}`);
-
-  expect(pageErrors.length === 0, `uncaught errors in the page: ${pageErrors.join('; ')}`);
-  step('all expectations met');
 }
 
 let code = 0;

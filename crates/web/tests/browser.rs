@@ -7,6 +7,9 @@
 //! `target/web/screenshot.png`. Without node, chromium or the npm packages it prints what to
 //! install and skips; under `CI` it fails instead.
 //!
+//! `browser_with_token` opens the page with `?token=` from a server on 127.0.0.2 that requires
+//! it (assets, three.js, API and WebSocket all authorised), kept at `target/web/screenshot-token.png`.
+//!
 //! `token_required_off_loopback` binds 127.0.0.2 (a loopback address the server treats as not
 //! loopback) with a token and checks, with hand-written HTTP/1.1, that the page, the API, a
 //! command and the WebSocket upgrade are refused with 401 without it and served with it.
@@ -15,6 +18,7 @@ use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 const CHROMIUM: &str = "/usr/bin/chromium";
@@ -89,26 +93,30 @@ fn options(listen: &str) -> web::Options {
     opt
 }
 
-#[test]
-fn browser_walkthrough() {
-    if !tools_or_skip("browser_walkthrough") {
-        return;
-    }
-    let server = web::spawn(options("127.0.0.1:0")).expect("server starts on 127.0.0.1:0");
-    let url = server.url();
+/// One browser at a time: the walk-through's timings should not pay for another Chromium.
+static BROWSER: Mutex<()> = Mutex::new(());
+
+/// Runs `tests/browser.mjs URL SHOT [extra]` with its output in `target/web/NAME.log`; returns
+/// the output, or panics with it when the script fails or overruns.
+fn run_browser(name: &str, url: &str, extra: &[&str]) -> String {
+    let _one = BROWSER.lock().unwrap_or_else(|e| e.into_inner());
     let out_dir = target_dir().join("web");
     std::fs::create_dir_all(&out_dir).unwrap();
-    let shot = out_dir.join("screenshot.png");
-    let log_path = out_dir.join("browser.log");
+    let shot = out_dir.join(format!("{name}.png"));
+    let log_path = out_dir.join(format!("{name}.log"));
     let _ = std::fs::remove_file(&shot);
-    println!("server at {url}; browser log {}", log_path.display());
+    println!(
+        "{name}: server at {url}; browser log {}",
+        log_path.display()
+    );
 
     let log = std::fs::File::create(&log_path).unwrap();
     let start = Instant::now();
     let mut child = Command::new("node")
         .arg("tests/browser.mjs")
-        .arg(&url)
+        .arg(url)
         .arg(&shot)
+        .args(extra)
         .current_dir(manifest_dir())
         .stdin(Stdio::null())
         .stdout(log.try_clone().unwrap())
@@ -127,8 +135,6 @@ fn browser_walkthrough() {
         std::thread::sleep(Duration::from_millis(100));
     };
     let elapsed = start.elapsed();
-    server.stop();
-
     let output = std::fs::read_to_string(&log_path).unwrap_or_default();
     println!("{output}");
     let usable = output
@@ -136,18 +142,56 @@ fn browser_walkthrough() {
         .find_map(|l| l.strip_prefix("PAGE_USABLE_MS="))
         .unwrap_or("?");
     println!(
-        "browser walk-through: {:.1} s, page usable after {usable} ms, screenshot {}",
+        "{name}: {:.1} s, page usable after {usable} ms, screenshot {}",
         elapsed.as_secs_f64(),
         shot.display()
     );
     match status {
         None => panic!(
-            "tests/browser.mjs did not finish within {} s:\n{output}",
+            "{name}: tests/browser.mjs did not finish within {} s:\n{output}",
             BROWSER_TIMEOUT.as_secs()
         ),
-        Some(s) => assert!(s.success(), "tests/browser.mjs failed ({s}):\n{output}"),
+        Some(s) => assert!(
+            s.success(),
+            "{name}: tests/browser.mjs failed ({s}):\n{output}"
+        ),
     }
-    assert!(shot.exists(), "no screenshot at {}", shot.display());
+    assert!(shot.exists(), "{name}: no screenshot at {}", shot.display());
+    output
+}
+
+#[test]
+fn browser_walkthrough() {
+    if !tools_or_skip("browser_walkthrough") {
+        return;
+    }
+    let server = web::spawn(options("127.0.0.1:0")).expect("server starts on 127.0.0.1:0");
+    let url = server.url();
+    // Stop the server whatever the browser did, then report.
+    let result = std::panic::catch_unwind(|| run_browser("screenshot", &url, &[]));
+    server.stop();
+    if let Err(e) = result {
+        std::panic::resume_unwind(e);
+    }
+}
+
+/// The page opened with `?token=` from a server that requires one: the assets and three.js
+/// come through the cookie, the API through the bearer header, the WebSocket with the query.
+#[test]
+fn browser_with_token() {
+    if !tools_or_skip("browser_with_token") {
+        return;
+    }
+    let mut opt = options("127.0.0.2:0");
+    opt.token = Some("browser-token-7d2e".to_string());
+    let server = web::spawn(opt).expect("server starts on 127.0.0.2:0");
+    let url = server.url();
+    assert!(url.contains("?token="), "url {url} carries the token");
+    let result = std::panic::catch_unwind(|| run_browser("screenshot-token", &url, &["--quick"]));
+    server.stop();
+    if let Err(e) = result {
+        std::panic::resume_unwind(e);
+    }
 }
 
 /// One hand-written HTTP/1.1 request; returns the status code and the response head.
