@@ -21,7 +21,12 @@ use std::process::{Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-const CHROMIUM: &str = "/usr/bin/chromium";
+/// Debian's Chromium; `CHROMIUM=PATH` points elsewhere (tests/browser.mjs reads it too).
+fn chromium() -> PathBuf {
+    std::env::var_os("CHROMIUM")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("/usr/bin/chromium"))
+}
 /// The whole walk-through: ≈ 18 s of program in real time plus loading, hold, MDI, jog.
 const BROWSER_TIMEOUT: Duration = Duration::from_secs(240);
 
@@ -54,8 +59,11 @@ fn missing_tools() -> Vec<String> {
     if !node {
         missing.push("node (Node.js ≥ 20 with npm)".to_string());
     }
-    if !Path::new(CHROMIUM).exists() {
-        missing.push(format!("{CHROMIUM}: apt-get install -y chromium"));
+    if !chromium().exists() {
+        missing.push(format!(
+            "{}: apt-get install -y chromium",
+            chromium().display()
+        ));
     }
     if !manifest_dir()
         .join("node_modules/playwright-core/package.json")
