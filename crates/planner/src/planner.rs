@@ -9,6 +9,13 @@
 //! first half is committed, so memory is bounded by the window, not the program. In the same
 //! windows, on the same grid, it computes the bound T*₂ (no jerk, exact limits) and the
 //! Cartesian-only plan whose global derate gives the baseline (`Stats`).
+//!
+//! Cost (callgrind, `examples/throughput.rs`): the exact path derivatives are evaluated once
+//! per grid point; a knot takes its position from the exact IK but q′, q″ from the grid
+//! (`joint_derivatives`) where the path between the two points is C²; the grid is 0.05 mm
+//! fine at segment ends only and 4 intervals per gentle blend. Together with the reuse of the
+//! backward pass's rows in `topp.rs` and the filter's lookup cursor (`profile.rs`) this cut the
+//! instructions of the example by 45 % (2.32 G → 1.28 G, dense CAM and long lines).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::collections::VecDeque;

@@ -11,7 +11,9 @@
 //! (notes-planning.md §3.3): for fixed x the feasible u form [max lower lines, min upper lines];
 //! g(x) = u_hi(x) − u_lo(x) is concave and piecewise linear, and K_i's upper end is its largest
 //! root in [0, x_max], found by Newton steps from x_max on the active pieces (monotone, finite).
-//! (0, 0) is always feasible, so K_i's lower end is 0. Tests: `tests/topp.rs` and below.
+//! (0, 0) is always feasible, so K_i's lower end is 0. The forward pass reuses the rows the
+//! backward pass built and imposes x_i+1 ∈ K_i+1 in closed form (u ≤ (K_i+1 − x_i)/2Δ).
+//! Tests: `tests/topp.rs` and below.
 //!
 //! The start x_0 is the committed motion's and is never clamped into K_0: a streaming window
 //! can put soft caps (a dip hold, a repair) behind its start, and a clamp would be a step of
