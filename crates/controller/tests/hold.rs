@@ -86,39 +86,6 @@ fn feed_hold_stops_on_the_path_holds_and_resumes() {
     );
 }
 
-/// A program on the simulated default machine, brought up as `run` does; `hook` sees every
-/// pump round. Returns whether it completed.
-fn run_program(
-    text: &str,
-    optional_stop: bool,
-    mut hook: impl FnMut(
-        &mut controller::link::Session<controller::link::SimLink>,
-        &controller::job::Monitor,
-    ),
-) -> controller::job::Outcome {
-    use controller::job::{self, Monitor, Trajectory};
-    use controller::{hardware, program};
-    let m = machine::default_machine();
-    let setup = program::setup(&m, program::DEFAULT_TOOL_TABLE).unwrap();
-    let rig = sim::Rig::new(hardware::sim_config(&m), LinkFaults::NONE, 5);
-    let mut s = controller::link::Session::new(controller::link::SimLink::new(rig));
-    let tick = hardware::bring_up(&mut s, &m).unwrap();
-    let mut traj = Trajectory::new(&m, "stop.ngc", text, setup, tick).unwrap();
-    traj.optional_stop.set(optional_stop);
-    let mut mon = Monitor::new(m.kinematics.home_pose());
-    let r = job::execute(
-        &mut s,
-        &mut traj,
-        &mut mon,
-        &m.kinematics,
-        m.encoder.resolution,
-        60_000_000,
-        |s, mon| hook(s, mon),
-    );
-    let exec = job::executed_tcp(&traj, &mon);
-    job::outcome(&traj.record, &mon, &exec, &r).0
-}
-
 #[test]
 fn m0_stops_the_machine_there_until_resume_and_m1_only_with_the_switch() {
     let text = "G21 G90 G54\nG1 X10 F3000\nM0\nG1 X20\nM1\nG1 X30\nM2\n";
@@ -127,7 +94,7 @@ fn m0_stops_the_machine_there_until_resume_and_m1_only_with_the_switch() {
     // until the hook resumes 0.5 s (host time) later.
     let mut stops: Vec<(u64, [i32; 6])> = Vec::new();
     let mut held_since: Option<u64> = None;
-    let o = run_program(text, true, |s, mon| {
+    let (_, o) = run_program(text, true, |s, mon| {
         let Some(t) = mon.last else { return };
         let now = s.now().0;
         if t.state == State::Holding && t.scale_permille == 0 {
@@ -158,7 +125,7 @@ fn m0_stops_the_machine_there_until_resume_and_m1_only_with_the_switch() {
     // With the switch off, M1 passes; M0 still stops.
     let mut count = 0;
     let mut was_held = false;
-    let o = run_program(text, false, |s, mon| {
+    let (_, o) = run_program(text, false, |s, mon| {
         let Some(t) = mon.last else { return };
         let held = t.state == State::Holding && t.scale_permille == 0;
         if held && !was_held {

@@ -2,48 +2,14 @@
 //! MCU core, plant — measured as the source paper measures its machine: the ISO 230-4 radial
 //! deviation of a circle and the contour error of straight lines.
 
+mod common;
+
 use controller::evaluate::Sample;
-use controller::job::{self, Monitor, Trajectory};
-use controller::link::{Session, SimLink};
-use controller::{hardware, program};
-use protocol::{Msg, PerAxis};
-use sim::{LinkFaults, Rig};
+use controller::job;
 
 /// Runs `text` on the simulated default machine; returns the executed TCP path and outcome.
 fn machine_program(text: &str) -> (Vec<Sample>, job::Outcome) {
-    let m = machine::default_machine();
-    let setup = program::setup(&m, program::DEFAULT_TOOL_TABLE).unwrap();
-    let pre = controller::preflight::check_machine(&m, "t.ngc", text, setup.clone());
-    assert!(pre.ok(), "{:?}", pre.problems);
-    let mut s = Session::new(SimLink::new(Rig::new(
-        hardware::sim_config(&m),
-        LinkFaults::NONE,
-        3,
-    )));
-    let id = s.connect(2_000_000).unwrap();
-    let (cfg, axes) = hardware::mcu_config(&m);
-    s.configure(cfg, &axes, 2_000_000).unwrap();
-    let home: Vec<i32> = m
-        .kinematics
-        .home_joints()
-        .iter()
-        .map(|q| (q / m.encoder.resolution).round() as i32)
-        .collect();
-    s.send(Msg::SetPosition(PerAxis::from_slice(&home)));
-    s.pump_until(1_000_000, "homing", Session::settled).unwrap();
-    let mut traj = Trajectory::new(&m, "t.ngc", text, setup, id.tick_hz).unwrap();
-    let mut mon = Monitor::new(m.kinematics.home_pose());
-    let r = job::execute(
-        &mut s,
-        &mut traj,
-        &mut mon,
-        &m.kinematics,
-        m.encoder.resolution,
-        600_000_000,
-        |_, _| {},
-    );
-    let exec = job::executed_tcp(&traj, &mon);
-    let (o, _) = job::outcome(&traj.record, &mon, &exec, &r);
+    let (exec, o) = common::run_program(text, true, |_, _| {});
     assert!(o.completed, "{o:?}");
     (exec, o)
 }

@@ -44,3 +44,37 @@ pub fn moves(
     let segs = m.segments(cfg, SEGMENT_US);
     (m, segs)
 }
+
+/// Runs `text` on the simulated default machine as `hexaglide run` does (brought up with
+/// `hardware::bring_up`, streamed by `job::execute`), the optional-stop switch set to
+/// `optional_stop`; `hook` sees every pump round. Returns the executed TCP path and outcome.
+pub fn run_program(
+    text: &str,
+    optional_stop: bool,
+    mut hook: impl FnMut(&mut Session<SimLink>, &controller::job::Monitor),
+) -> (Vec<controller::evaluate::Sample>, controller::job::Outcome) {
+    use controller::job::{self, Monitor, Trajectory};
+    use controller::{hardware, program};
+    let m = machine::default_machine();
+    let setup = program::setup(&m, program::DEFAULT_TOOL_TABLE).unwrap();
+    let pre = controller::preflight::check_machine(&m, "t.ngc", text, setup.clone());
+    assert!(pre.ok(), "{:?}", pre.problems);
+    let rig = Rig::new(hardware::sim_config(&m), LinkFaults::NONE, 3);
+    let mut s = Session::new(SimLink::new(rig));
+    let tick = hardware::bring_up(&mut s, &m).unwrap();
+    let mut traj = Trajectory::new(&m, "t.ngc", text, setup, tick).unwrap();
+    traj.optional_stop.set(optional_stop);
+    let mut mon = Monitor::new(m.kinematics.home_pose());
+    let r = job::execute(
+        &mut s,
+        &mut traj,
+        &mut mon,
+        &m.kinematics,
+        m.encoder.resolution,
+        600_000_000,
+        |s, mon| hook(s, mon),
+    );
+    let exec = job::executed_tcp(&traj, &mon);
+    let (o, _) = job::outcome(&traj.record, &mon, &exec, &r);
+    (exec, o)
+}
