@@ -153,9 +153,10 @@ pub(crate) fn machine_it<L: Link>(
             {
                 resuming = true;
                 let line = job::stop_line(&stops, tel.traj_time as u64).unwrap_or(0);
-                pb.println(format!(
-                    "program stop at line {line}: resuming (no operator in `run`)"
-                ));
+                // Through `suspend`: shown also when the bar is hidden (`-q`, no terminal).
+                pb.suspend(|| {
+                    eprintln!("program stop at line {line}: resuming (no operator in `run`)")
+                });
                 s.send(Msg::Resume);
             }
             if first_motion.is_none() && mon.last.is_some_and(|t| t.state == State::Running) {
