@@ -228,7 +228,11 @@ impl Core {
     /// The compensation in effect when it moves the tool (radius > 0).
     #[inline]
     pub(crate) fn comp_active(&self) -> Option<CompMode> {
-        self.st.comp.filter(|c| c.radius > 0.0)
+        if self.st.comp_moves_tool {
+            self.st.comp
+        } else {
+            None
+        }
     }
 
     /// G40/G41/G42/G41.1/G42.1 (LinuxCNC `convert_cutter_compensation`).
@@ -333,6 +337,7 @@ impl Core {
             radius,
             orientation,
         });
+        self.st.comp_moves_tool = radius > 0.0;
         self.st.comp_first = true;
         Ok(())
     }
@@ -353,6 +358,7 @@ impl Core {
             self.st.arc_not_allowed = true;
         }
         self.st.comp = None;
+        self.st.comp_moves_tool = false;
         self.st.comp_first = true;
         Ok(())
     }

@@ -83,6 +83,9 @@ pub(crate) struct State {
     pub flood: bool,
     /// Cutter radius compensation in effect (G41/G42), radius in program units.
     pub comp: Option<comp::CompMode>,
+    /// `comp` is set with a radius > 0: moves go through `comp.rs`. Kept
+    /// apart from `comp` so the plain path tests one flag.
+    pub comp_moves_tool: bool,
     /// The next move is the first since G41/G42 (LinuxCNC `cutter_comp_firstmove`).
     pub comp_first: bool,
     /// The programmed (uncompensated) X Y Z; `pos` is the tool's, offset from it.
@@ -122,6 +125,7 @@ impl State {
             mist: false,
             flood: false,
             comp: None,
+            comp_moves_tool: false,
             comp_first: true,
             programmed: [0.0; 3],
             arc_not_allowed: false,

@@ -667,6 +667,7 @@ impl Core {
             self.emit(Op::EnableSpeedOverride);
         }
         self.st.comp = None;
+        self.st.comp_moves_tool = false;
         self.st.comp_first = true;
         self.st.spindle_on = false;
         self.emit(Op::StopSpindle { spindle: 0 });

@@ -56,13 +56,58 @@ impl Core {
             }
             return self.program_of_controlled(&m);
         }
-        // With compensation moving the tool, unnamed and incremental axes
-        // start from the programmed point, not the tool's (LinuxCNC `find_ends`).
-        let mut base = st.pos;
-        if !st.comp_first && st.comp.is_some_and(|c| c.radius > 0.0) {
-            base[..3].copy_from_slice(&st.programmed);
-            end = base;
+        for (i, c) in b"xyzabc".iter().enumerate() {
+            if let Some(v) = block.word(*c) {
+                end[i] = if st.absolute { v } else { st.pos[i] + v };
+            }
         }
+        end
+    }
+
+    /// G0/G1 with compensation moving the tool: its end and G93 rate start
+    /// from the programmed point once the entry move is made. Out of line,
+    /// so a plain move tests one flag.
+    #[cold]
+    #[inline(never)]
+    fn straight_with_comp(&mut self, m: u16, block: &Block) -> Result<()> {
+        let end = self.comp_find_ends(block);
+        if m == 10 && self.st.feed_mode == FeedMode::InverseTime {
+            let mut cur = self.st.pos;
+            if !self.st.comp_first {
+                cur[..3].copy_from_slice(&self.st.programmed);
+            }
+            self.inverse_time_straight(block, &cur, &end);
+        }
+        self.straight_comp(m, block, end)
+    }
+
+    /// G93: F is 1/minutes for this move; the rate is length × F (XYZ
+    /// length, or ABC when only rotaries move), as LinuxCNC.
+    fn inverse_time_straight(&mut self, block: &Block, cur: &[f64; 6], end: &[f64; 6]) {
+        let d =
+            |r: std::ops::Range<usize>| r.map(|i| (end[i] - cur[i]).powi(2)).sum::<f64>().sqrt();
+        let length = if d(0..3) > 0.0 { d(0..3) } else { d(3..6) };
+        let rate = (length * block.word(b'f').unwrap_or(0.0)).max(0.1);
+        self.emit(Op::SetFeedRate(rate * self.mm()));
+    }
+
+    /// `find_ends` for a move made while compensation moves the tool.
+    pub(crate) fn comp_find_ends(&self, block: &Block) -> [f64; 6] {
+        if self.st.comp_first || block.g(0) == Some(530) {
+            self.find_ends(block)
+        } else {
+            self.find_ends_comp(block)
+        }
+    }
+
+    /// `find_ends` with compensation moving the tool: unnamed and
+    /// incremental axes start from the programmed point, not the tool's
+    /// (LinuxCNC `find_ends`). Out of line: the plain path stays as short.
+    fn find_ends_comp(&self, block: &Block) -> [f64; 6] {
+        let st = &self.st;
+        let mut base = st.pos;
+        base[..3].copy_from_slice(&st.programmed);
+        let mut end = base;
         for (i, c) in b"xyzabc".iter().enumerate() {
             if let Some(v) = block.word(*c) {
                 end[i] = if st.absolute { v } else { base[i] + v };
@@ -123,24 +168,13 @@ impl Core {
         if m == 10 {
             self.check_feed(block, false)?;
         }
+        if self.st.comp_moves_tool {
+            return self.straight_with_comp(m, block);
+        }
         let end = self.find_ends(block);
         if m == 10 && self.st.feed_mode == FeedMode::InverseTime {
-            // G93: F is 1/minutes for this move; the rate is length × F
-            // (XYZ length, or ABC when only rotaries move), as LinuxCNC;
-            // with compensation moving the tool, from the programmed point.
-            let mut cur = self.st.pos;
-            if self.comp_active().is_some() && !self.st.comp_first {
-                cur[..3].copy_from_slice(&self.st.programmed);
-            }
-            let d = |r: std::ops::Range<usize>| {
-                r.map(|i| (end[i] - cur[i]).powi(2)).sum::<f64>().sqrt()
-            };
-            let length = if d(0..3) > 0.0 { d(0..3) } else { d(3..6) };
-            let rate = (length * block.word(b'f').unwrap_or(0.0)).max(0.1);
-            self.emit(Op::SetFeedRate(rate * self.mm()));
-        }
-        if self.comp_active().is_some() {
-            return self.straight_comp(m, block, end);
+            let cur = self.st.pos;
+            self.inverse_time_straight(block, &cur, &end);
         }
         let pose = self.machine(&end);
         let op = if m == 0 {
@@ -202,7 +236,11 @@ impl Core {
             }
             Some(p) => p.round() as i32,
         };
-        let end = self.find_ends(block);
+        let end = if self.st.comp_moves_tool {
+            self.comp_find_ends(block)
+        } else {
+            self.find_ends(block)
+        };
         let cw = m == 20;
         if plane != Plane::YZ && self.comp_active().is_some() {
             return self.arc_comp(cw, block, end, turns);
