@@ -28,6 +28,9 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOC: Counting = Counting;
 
+/// The counters are global: tests measuring them take turns.
+static MEASURING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// A program of `n` blocks mixing moves, arcs, expressions, a loop and a call.
 fn program(n: usize) -> String {
     let mut p = String::from("o<sq> sub\ng1 x#1\ng1 y#1\no<sq> endsub\ng21 g90 f500\n");
@@ -39,6 +42,34 @@ fn program(n: usize) -> String {
         }
     }
     p.push_str("m2\n");
+    p
+}
+
+/// A compensated contour of `n` blocks: cutter compensation holds one move
+/// at a time (plus the calls queued behind it), never the path.
+fn comp_program(n: usize) -> String {
+    let mut p = String::from(
+        "g21 g90 f500
+g0 x-10 y-10
+g41.1 d2 g1 x0 y0
+",
+    );
+    for i in 0..n / 6 {
+        p.push_str(&format!(
+            "g1 x20 y0
+g1 x20 y10 (corner {i})
+g3 x10 y20 r10
+g1 z-1
+g1 x0 y20
+g1 x0 y0
+"
+        ));
+    }
+    p.push_str(
+        "g40 g1 x-10 y-10
+m2
+",
+    );
     p
 }
 
@@ -57,6 +88,7 @@ fn peak_while_interpreting(src: &str) -> usize {
 
 #[test]
 fn memory_does_not_grow_with_program_length() {
+    let _turn = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
     let short = program(2_000);
     let long = program(200_000);
     let small = peak_while_interpreting(&short);
@@ -72,4 +104,16 @@ fn memory_does_not_grow_with_program_length() {
         "short program peak {small} B, long program peak {large} B"
     );
     assert!(large < 1024 * 1024, "peak {large} B");
+}
+
+#[test]
+fn cutter_compensation_memory_does_not_grow_with_program_length() {
+    let _turn = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
+    let small = peak_while_interpreting(&comp_program(2_000));
+    let large = peak_while_interpreting(&comp_program(200_000));
+    println!("peak heap with cutter compensation: {small} B short, {large} B long");
+    assert!(
+        large <= small + 64 * 1024,
+        "short program peak {small} B, long program peak {large} B"
+    );
 }
