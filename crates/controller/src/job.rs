@@ -446,6 +446,10 @@ pub struct Monitor {
     pub fk_failures: u64,
     /// The newest telemetry frame.
     pub last: Option<Telemetry>,
+    /// Trajectory time of the newest frame, MCU ticks, unwrapped: the MCU's counter is 32 bits
+    /// (71.6 min at 1 MHz) and a job may run longer.
+    pub ticks: u64,
+    tick_hz: f64,
     guess: Option<Pose>,
 }
 
@@ -455,6 +459,15 @@ impl Monitor {
         Monitor {
             guess: Some(home),
             ..Monitor::default()
+        }
+    }
+
+    /// Trajectory time of the newest frame (s).
+    pub fn traj_s(&self) -> f64 {
+        if self.tick_hz > 0.0 {
+            self.ticks as f64 / self.tick_hz
+        } else {
+            0.0
         }
     }
 
@@ -469,8 +482,18 @@ impl Monitor {
         if self.last.is_some_and(|l| l.clock == t.clock) {
             return;
         }
-        self.last = Some(*t);
         let moving = matches!(t.state, State::Running | State::Holding | State::Stopping);
+        let was_moving = self
+            .last
+            .is_some_and(|l| matches!(l.state, State::Running | State::Holding | State::Stopping));
+        self.ticks = match self.last {
+            // Within a job τ only grows: add the 32-bit difference.
+            Some(l) if was_moving => self.ticks + t.traj_time.wrapping_sub(l.traj_time) as u64,
+            // Before the start (or the first frame) the counter is what it is: `Start` resets it.
+            _ => t.traj_time as u64,
+        };
+        self.tick_hz = tick_hz;
+        self.last = Some(*t);
         let q = Joints::from_fn(|i, _| {
             t.axes
                 .as_slice()
@@ -488,7 +511,7 @@ impl Monitor {
             Ok(sol) => {
                 self.guess = Some(sol.pose);
                 if moving {
-                    self.platform.push((t.traj_time as f64 / tick_hz, sol.pose));
+                    self.platform.push((self.ticks as f64 / tick_hz, sol.pose));
                 }
             }
             Err(_) => self.fk_failures += 1,
@@ -555,7 +578,7 @@ pub fn outcome(
             faults.push(f);
         }
     }
-    let cycle = monitor.last.map_or(0.0, |t| t.traj_time as f64 / 1e6);
+    let cycle = monitor.traj_s();
     let o = Outcome {
         completed: result.is_ok() && faults.is_empty(),
         cycle_time_s: cycle,
@@ -646,4 +669,59 @@ pub fn executed_tcp(traj: &Trajectory<'_, '_>, monitor: &Monitor) -> Vec<Sample>
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use protocol::AxisTelemetry;
+
+    #[test]
+    fn trajectory_time_is_unwrapped_past_the_32_bit_counter() {
+        let m = machine::default_machine();
+        let home = m.kinematics.home_joints();
+        let axes: Vec<AxisTelemetry> = (0..6)
+            .map(|i| AxisTelemetry {
+                encoder: (home[i] / m.encoder.resolution).round() as i32,
+                ..AxisTelemetry::default()
+            })
+            .collect();
+        let frame = |clock: u32, traj_time: u32, state: State| Telemetry {
+            clock,
+            traj_time,
+            state,
+            fault: Fault::None,
+            fault_axis: 0xFF,
+            scale_permille: 1000,
+            queue_ticks: 0,
+            queue_len: 0,
+            received: 0,
+            executed: 0,
+            enabled: true,
+            axes: PerAxis::from_slice(&axes),
+        };
+        let mut mon = Monitor::new(m.kinematics.home_pose());
+        let r = m.encoder.resolution;
+        // Idle with the previous job's τ, then the start resets it.
+        mon.observe(&frame(1, 3_000_000_000, State::Idle), &m.kinematics, r, 1e6);
+        assert_eq!(mon.ticks, 3_000_000_000);
+        mon.observe(&frame(2, 10, State::Running), &m.kinematics, r, 1e6);
+        assert_eq!(mon.ticks, 10);
+        mon.observe(
+            &frame(3, u32::MAX - 5, State::Running),
+            &m.kinematics,
+            r,
+            1e6,
+        );
+        mon.observe(&frame(4, 20, State::Holding), &m.kinematics, r, 1e6);
+        assert_eq!(mon.ticks, u32::MAX as u64 + 21);
+        assert!(
+            (mon.traj_s() - 4294.967_317).abs() < 1e-6,
+            "{}",
+            mon.traj_s()
+        );
+        let (_, p) = mon.platform.last().unwrap();
+        assert!(p.max_error(&m.kinematics.home_pose()) < 1e-3);
+        assert!((mon.platform.last().unwrap().0 - mon.traj_s()).abs() < 1e-9);
+    }
 }

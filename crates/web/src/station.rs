@@ -404,10 +404,7 @@ impl Ctx {
                 .map_or(0.0, |d| d.as_secs_f64() * 1000.0),
             state: state_name(t.state).into(),
             fault: self.fault.clone(),
-            job: self.job.clone().map(|mut j| {
-                j.t = j.t.max(t.traj_time as f64 / self.tick_hz as f64);
-                j
-            }),
+            job: self.job.clone(),
             line: self.line,
             tcp: tcp.to_mm_deg(),
             joints: std::array::from_fn(|i| q[i]),
@@ -664,13 +661,9 @@ impl Ctx {
                 let p = progress.get();
                 if let Some(j) = self.job.as_mut() {
                     j.planned_t = p.planned_t;
-                    if let Some(t) = mon.last {
-                        j.t = t.traj_time as f64 / self.tick_hz as f64;
-                    }
+                    j.t = mon.traj_s();
                 }
-                let now = mon
-                    .last
-                    .map_or(0.0, |t| t.traj_time as f64 / self.tick_hz as f64);
+                let now = mon.traj_s();
                 self.line = job::executing_line(&lines, now).filter(|&l| l > 0);
                 self.feed_cmd = p.feed * 60.0;
                 optional.set(self.optional_stop);
@@ -685,7 +678,7 @@ impl Ctx {
                     {
                         // Not our hold: the MCU reached a PAUSE segment (M0, or M1 with the
                         // switch on) and waits for Resume.
-                        let line = job::stop_line(&stops, t.traj_time as u64).unwrap_or(0);
+                        let line = job::stop_line(&stops, mon.ticks).unwrap_or(0);
                         self.program_stop = Some(line);
                         self.out.event(Event::warn(format!(
                             "program stop at line {line}: press Resume to go on"

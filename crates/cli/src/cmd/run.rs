@@ -135,9 +135,7 @@ pub(crate) fn machine_it<L: Link>(
         m.encoder.resolution,
         24 * 3600 * 1_000_000,
         |s, mon| {
-            let t = mon
-                .last
-                .map_or(0.0, |t| t.traj_time as f64 / tick_hz as f64);
+            let t = mon.traj_s();
             inject(s, t);
             on_interrupt(s, &mut held, pb);
             // A program stop (M0/M1) holds the MCU at rest; `run` has no operator to press
@@ -152,7 +150,7 @@ pub(crate) fn machine_it<L: Link>(
                 && tel.scale_permille == 0
             {
                 resuming = true;
-                let line = job::stop_line(&stops, tel.traj_time as u64).unwrap_or(0);
+                let line = job::stop_line(&stops, mon.ticks).unwrap_or(0);
                 // Through `suspend`: shown also when the bar is hidden (`-q`, no terminal).
                 pb.suspend(|| {
                     eprintln!("program stop at line {line}: resuming (no operator in `run`)")
