@@ -716,7 +716,7 @@ mod tests {
         mon.observe(&frame(4, 20, State::Holding), &m.kinematics, r, 1e6);
         assert_eq!(mon.ticks, u32::MAX as u64 + 21);
         assert!(
-            (mon.traj_s() - 4294.967_317).abs() < 1e-6,
+            (mon.traj_s() - 4_294.967_317).abs() < 1e-6,
             "{}",
             mon.traj_s()
         );
