@@ -21,8 +21,9 @@
 //!    and keeps the path; every stop gets a standstill of T so the averaged motion stops exactly
 //!    there, and every dip of the envelope (a corner) is held for T (`topp::erode`) so the
 //!    average cannot overshoot it. The averaged profile is checked at every knot against every
-//!    limit (velocity, acceleration, finite-difference jerk; joints and TCP) and where it crosses
-//!    grid points (speed caps and acceleration rows), and the envelope is lowered where it fails
+//!    limit (velocity, acceleration, finite-difference jerk; joints and TCP), where it crosses
+//!    grid points (speed caps and acceleration rows) and, for joint jerk, on the Hermite output
+//!    sampled at the servo period; the envelope is lowered where it fails
 //!    (`planner.rs`). Cost: about T per stop or sharp corner over the bound (notes-planning.md §6).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
@@ -51,10 +52,12 @@
 //!   caps and the rest in the filter's standstills at stops. The cure is geometric: a
 //!   curvature-continuous fit of runs of CAM points within the tolerance (e.g. Sencer,
 //!   Ishizaki & Shamoto, IJAMT 2015; Yuen, Zhang & Altintas, IJMTM 2013), not yet done.
-//! - The jerk limit is held by the filter window plus checks at knots (2 ms) and grid points;
-//!   a jerk peak shorter than a knot period can pass unchecked (`verify` measures it: ≤ 1.01
-//!   on every test; on the corpus, a few programs of tiny blended segments still reach
-//!   1.06–2.5 where the repair rounds run out).
+//! - The jerk limit is held by the filter window plus checks at knots (2 ms), at grid points
+//!   and on the output itself: the planner samples its Hermite segments at the servo period
+//!   and checks their third-difference joint jerk, exactly what `verify` and the MCU see (a
+//!   micro-blend crossed within one knot period showed there at up to 12× the limit on corpus
+//!   programs and nowhere in the knots' accelerations; now ≤ 1.01 on every corpus program
+//!   measured). Cartesian jerk is checked at the knots only.
 //!
 //! Rejected: Cartesian planning derated by one global factor so that no slider exceeds its
 //! limit (LinuxCNC with non-trivial kinematics today). It runs the whole program at its worst

@@ -3,7 +3,8 @@
 //! Owns the pipeline path builder → grid → TOPP-RA envelope → filtered profile → knots, and
 //! the repair loop that keeps the filtered profile inside every limit: each knot's joint and
 //! Cartesian velocity, acceleration and (finite-difference) jerk are checked where they are
-//! produced; a violation lowers the envelope over the stretch of raw profile the filter averaged
+//! produced, and the Hermite output between knots is sampled at the servo period for its
+//! third-difference joint jerk (`Prev::sampled_jerk`, what `verify` measures); a violation lowers the envelope over the stretch of raw profile the filter averaged
 //! (s_r(t−T)…s_r(t)) and the window is planned again. A window is planned once `lookahead` mm
 //! (or `max_window_points`) are queued; it ends in a stop (so it is always feasible) and its
 //! first half is committed, so memory is bounded by the window, not the program. In the same
@@ -156,6 +157,49 @@ struct Prev {
     s: f64,
     qdd: Joints,
     pdd: Vec3,
+    q: Joints,
+    qd: Joints,
+    /// The output sampled as the MCU and `verify` see it: the Hermite segments between knots
+    /// at the servo period (index of the next sample, the last three samples, how many).
+    next_sample: u64,
+    samples: [Joints; 3],
+    sampled: u8,
+}
+
+impl Prev {
+    /// Samples the Hermite segment from this knot to `k` at the servo period `h` and returns
+    /// the largest third-difference joint jerk / limit (what `verify` measures: a jerk peak
+    /// inside a knot period, e.g. a micro-blend crossed in one, shows here and not in the
+    /// knots' own accelerations). Updates the sample history.
+    fn sampled_jerk(&mut self, k: &Knot, h: f64, jerk: &[f64; 6]) -> f64 {
+        let a = Knot {
+            t: self.t,
+            q: self.q,
+            qd: self.qd,
+            ..*k
+        };
+        let Some(seg) = crate::output::JointSegment::hermite(&a, k) else {
+            return 0.0;
+        };
+        let mut worst: f64 = 0.0;
+        loop {
+            let t = self.next_sample as f64 * h;
+            if t > k.t {
+                break;
+            }
+            self.next_sample += 1;
+            let (q, _, _) = seg.eval(t);
+            if self.sampled == 3 {
+                let d3 = q - self.samples[2] * 3.0 + self.samples[1] * 3.0 - self.samples[0];
+                for j in 0..6 {
+                    worst = worst.max(d3[j].abs() / (h * h * h) / jerk[j]);
+                }
+            }
+            self.samples = [self.samples[1], self.samples[2], q];
+            self.sampled = (self.sampled + 1).min(3);
+        }
+        worst
+    }
 }
 
 /// The streaming planner.
@@ -624,14 +668,31 @@ impl<'k> Planner<'k> {
                         jerk: false,
                     });
                 }
-                if let Some(p) = self.prev {
+                let mut hist = (0, [Joints::zeros(); 3], 0);
+                if let Some(mut p) = self.prev {
                     self.check_crossings(p.t, p.s, t, st.s, &mut bad);
+                    let r = p.sampled_jerk(&knot, self.cfg.servo_period, &self.lim.joint_jerk)
+                        / self.cfg.jerk_margin;
+                    if r > 1.0 + 1e-7 {
+                        bad.push(Bad {
+                            t,
+                            ratio: r,
+                            at: None,
+                            jerk: true,
+                        });
+                    }
+                    hist = (p.next_sample, p.samples, p.sampled);
                 }
                 self.prev = Some(Prev {
                     t,
                     s: st.s,
                     qdd,
                     pdd,
+                    q: knot.q,
+                    qd: knot.qd,
+                    next_sample: hist.0,
+                    samples: hist.1,
+                    sampled: hist.2,
                 });
                 self.next_knot += 1;
                 if t <= t_commit {
