@@ -593,7 +593,7 @@ fn cutter_comp_agrees_with_rs274() {
     let oracle = Oracle { root, tools };
     let manifest = std::fs::read_to_string(corpus.join("MANIFEST.tsv")).expect("MANIFEST.tsv");
     let mut differ = Vec::new();
-    let (mut same, mut files) = (0, 0);
+    let (mut same, mut files, mut unsupported, mut timeouts, mut known) = (0, 0, 0, 0, 0);
     for row in manifest.lines().skip(1) {
         let c: Vec<&str> = row.split('\t').collect();
         if !matches!(c.get(7), Some(&"program") | Some(&"test_input")) {
@@ -618,11 +618,13 @@ fn cutter_comp_agrees_with_rs274() {
             .and_then(|n| n.to_str())
             .unwrap_or_default();
         match compare_with(&oracle, dir, name, &src, &tools_text, true) {
-            Verdict::Same | Verdict::Unsupported(_) | Verdict::Timeout => same += 1,
+            Verdict::Same => same += 1,
+            Verdict::Unsupported(_) => unsupported += 1,
+            Verdict::Timeout => timeouts += 1,
             Verdict::Differ(d) => {
                 if let Some((_, why)) = KNOWN.iter().find(|(k, _)| c[0].starts_with(k)) {
                     println!("known   {}: {why}", c[0]);
-                    same += 1;
+                    known += 1;
                 } else {
                     differ.push(format!("{}: {d}", c[0]));
                 }
@@ -652,8 +654,9 @@ fn cutter_comp_agrees_with_rs274() {
     }
     let _ = std::fs::remove_dir_all(&work);
     println!(
-        "cutter comp vs rs274 2.9: corpus {same}/{files} agree; generated {gen_same}/{n_gen} agree \
-         ({gen_failed} of them fail in rs274, on the same line in ours)"
+        "cutter comp vs rs274 2.9: corpus {same}/{files} identical ({unsupported} rejected by design, \
+         {known} known disagreements, {timeouts} rs274 timeouts); generated {gen_same}/{n_gen} identical \
+         ({gen_failed} of them fail in rs274, on the same line and with the same message in ours)"
     );
     assert!(
         differ.is_empty(),
