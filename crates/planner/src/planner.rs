@@ -16,7 +16,8 @@
 //! (`joint_derivatives`) where the path between the two points is C²; the grid is 0.05 mm
 //! fine at segment ends only and 4 intervals per gentle blend. Together with the reuse of the
 //! backward pass's rows in `topp.rs` and the filter's lookup cursor (`profile.rs`) this cut the
-//! instructions of the example by 45 % (2.32 G → 1.28 G, dense CAM and long lines).
+//! instructions of the example by 41 % (2.33 G → 1.37 G, dense CAM and long lines, with the
+//! servo-period jerk check of the output included).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::collections::VecDeque;
@@ -172,15 +173,14 @@ impl Prev {
     /// inside a knot period, e.g. a micro-blend crossed in one, shows here and not in the
     /// knots' own accelerations). Updates the sample history.
     fn sampled_jerk(&mut self, k: &Knot, h: f64, jerk: &[f64; 6]) -> f64 {
-        let a = Knot {
-            t: self.t,
-            q: self.q,
-            qd: self.qd,
-            ..*k
-        };
-        let Some(seg) = crate::output::JointSegment::hermite(&a, k) else {
+        // The cubic Hermite of `output::JointSegment::hermite`, positions only.
+        let dt = k.t - self.t;
+        if dt.is_nan() || dt <= 0.0 {
             return 0.0;
-        };
+        }
+        let dq = k.q - self.q;
+        let c2 = (dq * 3.0 / dt - self.qd * 2.0 - k.qd) / dt;
+        let c3 = (self.qd + k.qd - dq * 2.0 / dt) / (dt * dt);
         let mut worst: f64 = 0.0;
         loop {
             let t = self.next_sample as f64 * h;
@@ -188,7 +188,8 @@ impl Prev {
                 break;
             }
             self.next_sample += 1;
-            let (q, _, _) = seg.eval(t);
+            let x = t - self.t;
+            let q = self.q + (self.qd + (c2 + c3 * x) * x) * x;
             if self.sampled == 3 {
                 let d3 = q - self.samples[2] * 3.0 + self.samples[1] * 3.0 - self.samples[0];
                 for j in 0..6 {
