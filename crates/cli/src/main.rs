@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 mod cmd;
 mod machine_arg;
 mod plot;
+mod program_arg;
 
 #[derive(Parser)]
 #[command(

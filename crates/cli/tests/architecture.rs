@@ -1,8 +1,11 @@
 //! Architecture invariants checked by machine (notes-style.md §1): which crates may never reach
 //! which, and which crates may use the binary-only libraries.
 
+mod common;
+
+use common::root;
+
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// (crate, depth: 0 = all it reaches, 1 = direct deps, crates it must never reach).
@@ -38,13 +41,6 @@ const NEVER: &[(&str, u32, &[&str])] = &[
 /// Libraries only the binary (and the web front end) may use.
 const BINARY_ONLY: &[&str] = &["clap", "miette", "anyhow", "indicatif"];
 const BINARY_CRATES: &[&str] = &["cli", "web"];
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
 
 fn members() -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(root().join("crates"))

@@ -2,22 +2,15 @@
 //! forward kinematics (its axis words interpolated joint-linearly, FK at 64 points per segment)
 //! and measured against the programmed path; refusals name the line.
 
+mod common;
+
+use common::{hexaglide, root};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use controller::convert::{self, Axes, Options};
 use controller::program::{self, DEFAULT_TOOL_TABLE};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn hexaglide(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hexaglide"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 /// A scratch file unique to this test process and `tag`.
 fn scratch(tag: &str, text: &str) -> PathBuf {

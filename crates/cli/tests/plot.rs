@@ -3,27 +3,16 @@
 //! anything moves; without a font (`HEXAGLIDE_FONT` set to nothing) the figure is drawn
 //! without text instead of failing.
 
+mod common;
+
+use common::{hexaglide, root};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 /// Size of the figure (`plot::SIZE` in the binary).
 const SIZE: (u32, u32) = (1600, 1200);
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
-
-fn hexaglide(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hexaglide"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .expect("runs")
-}
 
 fn png_size(png: &[u8]) -> (u32, u32) {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");

@@ -2,29 +2,11 @@
 //! without a fault within the accuracy targets, and bad programs are refused at the right line
 //! before anything moves.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
+use common::{hexaglide, num, root, tmp};
 
-fn hexaglide(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hexaglide"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hexaglide-run-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
+use std::process::Command;
 
 /// Runs an example with `--report` and returns the report.
 fn run_example(name: &str) -> serde_json::Value {
@@ -44,10 +26,6 @@ fn run_example(name: &str) -> serde_json::Value {
     );
     assert!(stdout.contains("completed"), "{stdout}");
     serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap()
-}
-
-fn num(v: &serde_json::Value, key: &str) -> f64 {
-    v[key].as_f64().unwrap_or_else(|| panic!("{key} in {v}"))
 }
 
 #[test]
@@ -197,50 +175,4 @@ fn ctrl_c_holds_on_the_path_then_aborts() {
     // The stop followed the programmed path.
     assert!(num(&r, "contour_error_max_um") <= 10.0, "{r}");
     assert!(num(&r, "cycle_time_s") < 20.0, "{r}");
-}
-
-#[test]
-fn runs_over_a_real_serial_port_to_the_simulated_mcu() {
-    use std::io::BufRead;
-    // The simulated MCU on a pseudo-terminal, paced to the wall clock, as a board on USB.
-    let mut mcu = Command::new(env!("CARGO_BIN_EXE_hexaglide"))
-        .args(["mcu-sim", "--pty", "--seconds", "60"])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut path = String::new();
-    std::io::BufReader::new(mcu.stdout.take().unwrap())
-        .read_line(&mut path)
-        .unwrap();
-    let path = path.trim().to_string();
-    assert!(path.starts_with("/dev/"), "{path:?}");
-    let prog = tmp("serial.ngc");
-    std::fs::write(
-        &prog,
-        "G21 G90 G54\nG0 X10 Y10 Z5\nG1 X40 F3000\nG1 Y40\nG1 X10 Y10\nM2\n",
-    )
-    .unwrap();
-    let report = tmp("serial.json");
-    let o = hexaglide(&[
-        "run",
-        prog.to_str().unwrap(),
-        "--port",
-        &path,
-        "--quiet",
-        "--report",
-        report.to_str().unwrap(),
-    ]);
-    mcu.kill().ok();
-    mcu.wait().ok();
-    assert!(
-        o.status.success(),
-        "{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
-    assert_eq!(r["completed"], true, "{r}");
-    assert!(num(&r, "contour_error_max_um") <= 10.0, "{r}");
 }

@@ -1,13 +1,10 @@
 //! Text checks over the workspace's sources (notes-style.md §1 and §2.1).
 
-use std::path::{Path, PathBuf};
+mod common;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
+use common::root;
+
+use std::path::{Path, PathBuf};
 
 /// Every `.rs` file under `crates/*/src`, skipping build output and fuzz targets' artifacts.
 fn sources() -> Vec<PathBuf> {

@@ -27,6 +27,18 @@ pub struct BringUpError {
 pub fn bring_up<L: Link>(session: &mut Session<L>, m: &Machine) -> Result<u32, BringUpError> {
     let at = |stage| move |source| BringUpError { stage, source };
     let id = session.connect(2_000_000).map_err(at("connecting to"))?;
+    // A fault latched before this session (a host that died mid-job: LinkLost) would refuse
+    // the configuration; a new session starts by clearing it (the MCU refuses while its
+    // e-stop input is active, and that refusal is the error reported).
+    if session
+        .latest()
+        .is_some_and(|t| matches!(t.state, protocol::State::Faulted))
+    {
+        session.send(Msg::ClearFault);
+        session
+            .pump_until(2_000_000, "clearing the fault", Session::settled)
+            .map_err(at("clearing the fault latched in"))?;
+    }
     let (cfg, axes) = mcu_config(m);
     session
         .configure(cfg, &axes, 2_000_000)

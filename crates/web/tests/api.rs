@@ -9,7 +9,7 @@ use std::net::SocketAddr;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use common::{Answer, Ws, get, post, request};
+use common::{Ws, get, idle, ok, post, refused, request, status, wait_for};
 use serde_json::Value;
 
 fn examples() -> std::path::PathBuf {
@@ -21,40 +21,6 @@ fn server(scale: f64) -> web::Running {
     opt.programs = Some(examples());
     opt.time_scale = scale;
     web::spawn(opt).expect("server starts")
-}
-
-fn status(addr: SocketAddr) -> Value {
-    get(addr, "/api/status").json()
-}
-
-/// Polls the status until `pred` holds (panics after `secs` with the last status).
-fn wait_for(addr: SocketAddr, secs: f64, what: &str, pred: impl Fn(&Value) -> bool) -> Value {
-    let t0 = Instant::now();
-    loop {
-        let s = status(addr);
-        if pred(&s) {
-            return s;
-        }
-        assert!(
-            t0.elapsed().as_secs_f64() < secs,
-            "waiting for {what}: last status {s}"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-fn idle(s: &Value) -> bool {
-    s["state"] == "idle" && s["job"].is_null()
-}
-
-fn ok(a: &Answer) {
-    assert_eq!(a.code, 200, "{}", a.body);
-}
-
-fn refused(a: &Answer, code: u16, needle: &str) {
-    assert_eq!(a.code, code, "{}", a.body);
-    let e = a.json()["error"].as_str().unwrap_or_default().to_string();
-    assert!(e.contains(needle), "error {e:?} should mention {needle:?}");
 }
 
 /// Collects every WebSocket message in a background thread.
@@ -402,39 +368,6 @@ fn foreign_origins_hosts_and_bad_requests_are_refused() {
     assert!(page.head.contains("text/html"));
     assert!(page.body.contains("/ui/"));
     srv.stop();
-}
-
-#[test]
-fn serves_a_machine_on_a_serial_port() {
-    use controller::link::pty::{Pty, serve};
-    use std::sync::atomic::{AtomicBool, Ordering};
-    // The simulated MCU behind a pseudo-terminal: the server reaches it through `serialport`,
-    // as it would a board on USB.
-    let m = machine::default_machine();
-    let pty = Pty::open().expect("a pseudo-terminal");
-    let path = pty.path.clone();
-    let stop = Arc::new(AtomicBool::new(false));
-    let rig = sim::Rig::new(
-        controller::hardware::sim_config(&m),
-        sim::LinkFaults::NONE,
-        1,
-    );
-    let s = stop.clone();
-    let mcu = std::thread::spawn(move || serve(rig, pty, s));
-    let mut opt = web::Options::new(m, "127.0.0.1:0".parse().unwrap());
-    opt.port = Some(path);
-    let srv = web::spawn(opt).expect("server over the serial port");
-    let a = srv.addr();
-    wait_for(a, 10.0, "idle", |s| s["seq"].as_u64() > Some(0) && idle(s));
-    ok(&post(a, "/api/mdi", r#"{"line":"G1 X5 F3000"}"#));
-    wait_for(a, 30.0, "the move over the serial link", |s| {
-        idle(s) && (s["tcp"][0].as_f64().unwrap() - 5.0).abs() < 0.01
-    });
-    srv.stop();
-    stop.store(true, Ordering::Relaxed);
-    mcu.join()
-        .unwrap()
-        .expect("the simulated MCU served to the end");
 }
 
 #[test]

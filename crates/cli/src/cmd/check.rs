@@ -2,34 +2,18 @@
 //! line and column with the source line, a caret and what is violated. Exit 1 when anything
 //! fails, 0 otherwise.
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use controller::preflight::{self, Problem, ProblemKind};
-use controller::program::{self, Program};
 use miette::{LabeledSpan, MietteDiagnostic, NamedSource, Report};
 
-use crate::machine_arg::MachineArg;
+use crate::program_arg::ProgramArg;
 
 /// Arguments of `check`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The G-code program.
-    file: PathBuf,
     #[command(flatten)]
-    machine: MachineArg,
-    /// Tool table (LinuxCNC format, mm). Default: the built-in `machines/tools.tbl`.
-    #[arg(long, value_name = "FILE")]
-    tool_table: Option<PathBuf>,
-}
-
-/// The tool table text: the file given, or the built-in default.
-pub fn tool_table(path: &Option<PathBuf>) -> miette::Result<String> {
-    match path {
-        None => Ok(program::DEFAULT_TOOL_TABLE.to_string()),
-        Some(p) => std::fs::read_to_string(p)
-            .map_err(|e| miette::miette!("cannot read tool table {}: {e}", p.display())),
-    }
+    program: ProgramArg,
 }
 
 /// A preflight problem as a diagnostic pointing into the program.
@@ -53,11 +37,7 @@ pub fn problem_report(p: &Problem, text: &str) -> Report {
 
 /// Runs the preflight and prints its result.
 pub fn run(args: Args) -> miette::Result<ExitCode> {
-    let m = args.machine.load()?;
-    let prog = Program::load(&args.file)
-        .map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
-    let setup = program::setup(&m, &tool_table(&args.tool_table)?)
-        .map_err(|e| miette::miette!("tool table: {e}"))?;
+    let (m, prog, setup) = args.program.load()?;
     let rep = preflight::check_machine(&m, &prog.name, &prog.text, setup);
     for p in &rep.problems {
         eprintln!("{:?}", problem_report(p, &prog.text));

@@ -8,11 +8,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use controller::convert::{self, Axes, ConvertError, Options};
-use controller::program::{self, Program};
+use controller::program::Program;
 use miette::{LabeledSpan, MietteDiagnostic, NamedSource, Report};
 
-use crate::cmd::check::{problem_report, tool_table};
-use crate::machine_arg::MachineArg;
+use crate::cmd::check::problem_report;
+use crate::program_arg::ProgramArg;
 
 /// Axis words of the output.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -28,8 +28,8 @@ enum AxesArg {
 /// Arguments of `convert`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The G-code program.
-    file: PathBuf,
+    #[command(flatten)]
+    program: ProgramArg,
     /// Largest TCP deviation from the programmed path (mm).
     #[arg(long, value_name = "MM")]
     tolerance: f64,
@@ -46,11 +46,6 @@ pub struct Args {
     /// deviation measured; exit 1 if it exceeds the tolerance.
     #[arg(long)]
     verify: bool,
-    #[command(flatten)]
-    machine: MachineArg,
-    /// Tool table (LinuxCNC format, mm). Default: the built-in `machines/tools.tbl`.
-    #[arg(long, value_name = "FILE")]
-    tool_table: Option<PathBuf>,
 }
 
 /// A conversion error pointing at its block in the program, when it has one.
@@ -78,11 +73,7 @@ fn convert_report(e: &ConvertError, prog: &Program) -> Report {
 
 /// Converts and prints the summary on standard error.
 pub fn run(args: Args) -> miette::Result<ExitCode> {
-    let m = args.machine.load()?;
-    let prog = Program::load(&args.file)
-        .map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
-    let setup = program::setup(&m, &tool_table(&args.tool_table)?)
-        .map_err(|e| miette::miette!("tool table: {e}"))?;
+    let (m, prog, setup) = args.program.load()?;
     let opt = Options {
         tolerance: args.tolerance,
         axes: match args.axes {

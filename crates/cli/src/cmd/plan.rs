@@ -19,18 +19,13 @@ use kinematics::{Hexaglide, Joints, Kinematics, Pose, Tool};
 use miette::{LabeledSpan, MietteDiagnostic, NamedSource, Report};
 use planner::{Config, JointSegment, Knot, PlanError, Planner, Stats, Verifier, VerifyReport};
 
-use crate::machine_arg::MachineArg;
+use crate::program_arg::ProgramArg;
 
 /// Arguments of `plan`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The G-code program.
-    file: PathBuf,
     #[command(flatten)]
-    machine: MachineArg,
-    /// Tool table (LinuxCNC format, mm). Default: the built-in `machines/tools.tbl`.
-    #[arg(long, value_name = "FILE")]
-    tool_table: Option<PathBuf>,
+    program: ProgramArg,
     /// Write the trajectory sampled at the servo period: t,q1..q6,x,y,z,a,b,c (s, mm, degrees).
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -248,11 +243,7 @@ fn plan_report(e: &PlanError, prog: &Program) -> Report {
 
 /// Plans the program and prints its figures.
 pub fn run(args: Args) -> miette::Result<ExitCode> {
-    let m = args.machine.load()?;
-    let prog = Program::load(&args.file)
-        .map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
-    let setup = program::setup(&m, &crate::cmd::check::tool_table(&args.tool_table)?)
-        .map_err(|e| miette::miette!("tool table: {e}"))?;
+    let (m, prog, setup) = args.program.load()?;
     let cfg = Config {
         servo_period: m.planner.servo_period,
         ..Config::default()

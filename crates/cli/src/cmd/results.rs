@@ -10,9 +10,9 @@ use controller::program::{self, Program};
 use controller::{hardware, preflight};
 use sim::{LinkFaults, Rig};
 
-use crate::cmd::check::tool_table;
 use crate::cmd::run::{bar, bring_up, machine_it};
 use crate::machine_arg::MachineArg;
+use crate::program_arg::tool_table;
 
 /// Arguments of `results`.
 #[derive(clap::Args, Debug)]

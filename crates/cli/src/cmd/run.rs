@@ -9,26 +9,21 @@ use std::time::{Duration, Instant};
 
 use controller::job::{self, Monitor, Outcome, Trajectory};
 use controller::link::{Link, SerialLink, Session, SimLink};
-use controller::program::{self, Program};
+use controller::program::Program;
 use controller::{hardware, preflight};
 use indicatif::{ProgressBar, ProgressStyle};
 use machine::Machine;
 use protocol::{Msg, State};
 use sim::{Injection, LinkFaults, Rig};
 
-use crate::cmd::check::{problem_report, tool_table};
-use crate::machine_arg::MachineArg;
+use crate::cmd::check::problem_report;
+use crate::program_arg::ProgramArg;
 
 /// Arguments of `run`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The G-code program.
-    file: PathBuf,
     #[command(flatten)]
-    machine: MachineArg,
-    /// Tool table (LinuxCNC format, mm). Default: the built-in `machines/tools.tbl`.
-    #[arg(long, value_name = "FILE")]
-    tool_table: Option<PathBuf>,
+    program: ProgramArg,
     /// Serial port of a real MCU (default: the built-in simulator).
     #[arg(long, value_name = "DEV")]
     port: Option<String>,
@@ -199,11 +194,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
     if let Some(path) = &args.plot {
         crate::plot::check_path(path).map_err(|e| miette::miette!("{e}"))?;
     }
-    let m = args.machine.load()?;
-    let prog = Program::load(&args.file)
-        .map_err(|e| miette::miette!("cannot read {}: {e}", args.file.display()))?;
-    let tools = tool_table(&args.tool_table)?;
-    let setup = program::setup(&m, &tools).map_err(|e| miette::miette!("tool table: {e}"))?;
+    let (m, prog, setup) = args.program.load()?;
 
     let rep = preflight::check_machine(&m, &prog.name, &prog.text, setup.clone());
     if !rep.ok() {

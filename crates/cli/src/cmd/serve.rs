@@ -6,8 +6,8 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::cmd::check::tool_table;
 use crate::machine_arg::MachineArg;
+use crate::program_arg::tool_table;
 
 /// Arguments of `serve`.
 #[derive(clap::Args, Debug)]

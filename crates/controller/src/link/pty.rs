@@ -87,7 +87,25 @@ pub fn serve(mut rig: Rig, pty: Pty, stop: Arc<AtomicBool>) -> Result<Rig, LinkE
             if n == 0 {
                 break;
             }
-            port.write_all(&buf[..n])?;
+            // A host that does not read (stalled, or gone for a moment) fills the pty's
+            // buffer: drop what does not fit, as a UART overrun would. The protocol recovers
+            // (telemetry is best-effort, acks are retransmitted); exiting would kill the link.
+            let mut rest = &buf[..n];
+            while !rest.is_empty() {
+                match port.write(rest) {
+                    Ok(0) => break,
+                    Ok(k) => rest = &rest[k..],
+                    Err(e)
+                        if matches!(
+                            e.kind(),
+                            ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                        ) =>
+                    {
+                        break;
+                    }
+                    Err(e) => return Err(e.into()),
+                }
+            }
         }
     }
     drop(slave);

@@ -284,6 +284,38 @@ impl<L: Link> Session<L> {
         self.rejected.drain(..).collect()
     }
 
+    /// The error for a command the MCU refused during a job. A refusal is most often the
+    /// consequence of a fault the MCU latched meanwhile (in its fault state it refuses what is
+    /// still in flight), and its telemetry may trail the refusal: wait briefly for it, and report
+    /// the fault — the cause — when there is one.
+    fn rejection_cause(&mut self, seq: u8, reason: RejectReason) -> SessionError {
+        let faulted = |s: &Self| {
+            s.latest
+                .is_some_and(|t| matches!(t.state, State::Faulted | State::EStop))
+        };
+        // A soft stop (queue low, link lost) latches its fault when the machine stands, after
+        // the stop time; a refusal with nothing pending has its answer in one round trip.
+        let stopping = |s: &Self| s.latest.is_some_and(|t| t.state == State::Stopping);
+        let start = self.link.now();
+        while !faulted(self)
+            && (stopping(self) || self.link.now().since(start) < 50_000)
+            && self.link.now().since(start) < 2_000_000
+        {
+            if self.pump(1_000).is_err() {
+                break;
+            }
+        }
+        self.rejected.clear();
+        match self.latest {
+            Some(t) if faulted(self) => SessionError::Fault {
+                fault: t.fault,
+                axis: t.fault_axis,
+                state: t.state,
+            },
+            _ => SessionError::Rejected { seq, reason },
+        }
+    }
+
     fn check_rejected(&mut self) -> Result<(), SessionError> {
         match self.rejected.pop_front() {
             Some((seq, reason)) => Err(SessionError::Rejected { seq, reason }),
@@ -429,7 +461,9 @@ impl<L: Link> Session<L> {
             if started && silent > LINK_SILENCE_US {
                 return Err(SessionError::LinkSilent { ms: silent / 1000 });
             }
-            self.check_rejected()?;
+            if let Some((seq, reason)) = self.rejected.pop_front() {
+                return Err(self.rejection_cause(seq, reason));
+            }
             observe(self);
             if let Some(t) = self.latest {
                 if matches!(t.state, State::Faulted | State::EStop) {

@@ -5,7 +5,9 @@
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
-use std::time::Duration;
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
 
 /// An answer: status code, head, body.
 pub struct Answer {
@@ -190,4 +192,38 @@ impl Ws {
             }
         }
     }
+}
+
+pub fn status(addr: SocketAddr) -> Value {
+    get(addr, "/api/status").json()
+}
+
+/// Polls the status until `pred` holds (panics after `secs` with the last status).
+pub fn wait_for(addr: SocketAddr, secs: f64, what: &str, pred: impl Fn(&Value) -> bool) -> Value {
+    let t0 = Instant::now();
+    loop {
+        let s = status(addr);
+        if pred(&s) {
+            return s;
+        }
+        assert!(
+            t0.elapsed().as_secs_f64() < secs,
+            "waiting for {what}: last status {s}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+pub fn idle(s: &Value) -> bool {
+    s["state"] == "idle" && s["job"].is_null()
+}
+
+pub fn ok(a: &Answer) {
+    assert_eq!(a.code, 200, "{}", a.body);
+}
+
+pub fn refused(a: &Answer, code: u16, needle: &str) {
+    assert_eq!(a.code, code, "{}", a.body);
+    let e = a.json()["error"].as_str().unwrap_or_default().to_string();
+    assert!(e.contains(needle), "error {e:?} should mention {needle:?}");
 }
