@@ -356,6 +356,17 @@ async fn open(State(app): State<Arc<App>>, body: Bytes) -> Answer {
         )));
     }
     let path = dir.join(rel);
+    // …and not out of it through a link.
+    let inside = match (path.canonicalize(), dir.canonicalize()) {
+        (Ok(p), Ok(d)) => p.starts_with(d),
+        _ => true, // a missing file: the read below says so
+    };
+    if !inside {
+        return Err(Fail::refused(format!(
+            "{}: not a file in the program folder",
+            b.path
+        )));
+    }
     let text = tokio::fs::read(&path)
         .await
         .map_err(|e| Fail::refused(format!("{}: {e}", b.path)))?;

@@ -317,7 +317,19 @@ impl Ctx {
             st.standing = None;
             self.out.status.send_replace(Arc::new(st));
         }
-        std::thread::sleep(Duration::from_secs(1));
+        // Answer what arrives meanwhile instead of letting it time out.
+        let until = Instant::now() + Duration::from_secs(1);
+        while let Some(left) = until.checked_duration_since(Instant::now()) {
+            match self.rx.recv_timeout(left) {
+                Ok(req) => {
+                    let _ = req.reply.send(Err(Refusal::state(
+                        "the link to the MCU is down; reconnecting",
+                    )));
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => break,
+                Err(mpsc::RecvTimeoutError::Disconnected) => return,
+            }
+        }
         if session.connect(500_000).is_ok() {
             let (cfg, axes) = hardware::mcu_config(&self.machine);
             if session.configure(cfg, &axes, 500_000).is_ok() {
