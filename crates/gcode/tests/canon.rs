@@ -91,3 +91,59 @@ fn endless_loops_stop_at_the_line_limit() {
     let err = gcode::check("p", "o1 while [1]\no1 endwhile\nm2\n", &setup).unwrap_err();
     assert_eq!(err.kind, gcode::ErrorKind::LineLimit(1000));
 }
+
+/// The moves (op debug text) an interpreter yields for `src`, up to its end or first error.
+fn moves(src: &str) -> Vec<String> {
+    let setup = gcode::Setup {
+        machine_units: gcode::Units::Mm,
+        ..gcode::Setup::default()
+    };
+    gcode::Interpreter::new("t.ngc", src, setup)
+        .map_while(Result::ok)
+        .filter(|c| {
+            matches!(
+                c.op,
+                gcode::Op::StraightFeed(_)
+                    | gcode::Op::StraightTraverse(_)
+                    | gcode::Op::ArcFeed { .. }
+            )
+        })
+        .map(|c| format!("{:?}", c.op))
+        .collect()
+}
+
+#[test]
+fn the_modal_block_carries_the_state_to_a_fresh_interpreter() {
+    let first = "G20\nG91 G91.1 G18 G55 F12.5 S3000 G64 P0.002 Q0.001\nG1 X1 Z1\n";
+    let setup = gcode::Setup {
+        machine_units: gcode::Units::Mm,
+        ..gcode::Setup::default()
+    };
+    let mut it = gcode::Interpreter::new("t.ngc", first, setup);
+    for c in it.by_ref() {
+        if c.is_err() {
+            break;
+        }
+    }
+    let block = it.modal_block();
+    assert_eq!(
+        block, "G20\nG91 G91.1 G18 G94 F12.5 S3000 G55 G64 P0.002 Q0.001\n",
+        "{block}"
+    );
+    // The next line means the same after the block as after the first program.
+    let next = "G1 X1 Z-2\nG2 X1 Z1 I1 K0\n";
+    let whole = moves(&format!("{first}{next}M2\n"));
+    let fresh = moves(&format!("G20 G90 G55 G0 X1 Z1\n{block}{next}M2\n"));
+    // The fresh run starts where the first program ended, so the same moves follow.
+    assert_eq!(whole.len(), 3);
+    assert_eq!(fresh.len(), 3);
+    assert_eq!(whole[1..], fresh[1..], "{whole:?}\n{fresh:?}");
+    let g93 = "G21 G90 G93 G61\nG1 X1 F2\n";
+    let mut it = gcode::Interpreter::new("t.ngc", g93, gcode::Setup::default());
+    for c in it.by_ref() {
+        if c.is_err() {
+            break;
+        }
+    }
+    assert_eq!(it.modal_block(), "G21\nG90 G91.1 G17 G93 G54 G61\n");
+}

@@ -77,6 +77,9 @@ pub struct App {
     pub(crate) tick_hz: u32,
     pub(crate) shutdown: watch::Receiver<bool>,
     program: Mutex<Option<Loaded>>,
+    /// The modal state MDI lines leave behind (`Interpreter::modal_block`), prepended to the
+    /// next line: `G91` on one line makes the next one incremental, as in LinuxCNC's MDI.
+    mdi_modes: Mutex<String>,
 }
 
 impl App {
@@ -108,6 +111,7 @@ impl App {
             tick_hz,
             shutdown,
             program: Mutex::new(None),
+            mdi_modes: Mutex::new(String::new()),
         }
     }
 
@@ -657,8 +661,10 @@ async fn mdi(State(app): State<Arc<App>>, body: Bytes) -> Answer {
         ));
     }
     let stand = app.standing()?;
-    // A program of its own: the line, then the end the interpreter requires.
-    let text: Arc<str> = format!("{line}\nM2\n").into();
+    // A program of its own: the modes the previous lines left, the line, then the end the
+    // interpreter requires.
+    let modes = app.mdi_modes.lock().await.clone();
+    let text: Arc<str> = format!("{modes}{line}\nM2\n").into();
     let c = preflight_from(&app, "MDI", text.clone(), &stand).await?;
     if !c.ok {
         let first = c
@@ -671,14 +677,29 @@ async fn mdi(State(app): State<Arc<App>>, body: Bytes) -> Answer {
             serde_json::to_value(&c.problems).unwrap_or(Value::Null),
         ));
     }
-    app.ask(Command::Run {
-        kind: JobKind::Mdi,
-        name: format!("MDI {line}"),
-        text,
-        from: stand.counts,
+    let (setup, upto) = (app.setup.clone(), format!("{modes}{line}\n"));
+    let after = blocking(move || {
+        let mut it = Interpreter::new("MDI", &upto, setup);
+        // Up to the end of the text (the missing program end is the error that stops it).
+        for c in it.by_ref() {
+            if c.is_err() {
+                break;
+            }
+        }
+        it.modal_block()
     })
-    .await
-    .map(axum::Json)
+    .await?;
+    let mut r = app
+        .ask(Command::Run {
+            kind: JobKind::Mdi,
+            name: format!("MDI {line}"),
+            text,
+            from: stand.counts,
+        })
+        .await?;
+    r["modes"] = json!(after.trim_end().replace('\n', " "));
+    *app.mdi_modes.lock().await = after;
+    Ok(axum::Json(r))
 }
 
 async fn params(State(app): State<Arc<App>>) -> Answer {

@@ -169,6 +169,29 @@ fn mdi_and_jogs_move_only_inside_the_workspace() {
         "{s}"
     );
 
+    // Modal words carry from one MDI line to the next, as in LinuxCNC: G91, then a move.
+    let x0 = s["tcp"][0].as_f64().unwrap();
+    let r = post(a, "/api/mdi", r#"{"line":"G91"}"#);
+    ok(&r);
+    assert!(
+        r.json()["modes"].as_str().unwrap().contains("G91 "),
+        "{}",
+        r.body
+    );
+    wait_for(a, 30.0, "the G91 line done", idle);
+    ok(&post(a, "/api/mdi", r#"{"line":"G1 X2 F3000"}"#));
+    let s = wait_for(a, 30.0, "the incremental move", |s| {
+        idle(s) && (s["tcp"][0].as_f64().unwrap() - (x0 + 2.0)).abs() < 0.01
+    });
+    let r = post(a, "/api/mdi", r#"{"line":"G90"}"#);
+    ok(&r);
+    assert!(
+        r.json()["modes"].as_str().unwrap().contains("G90 "),
+        "{}",
+        r.body
+    );
+    wait_for(a, 30.0, "the G90 line done", idle);
+
     let z0 = s["tcp"][2].as_f64().unwrap();
     ok(&post(
         a,

@@ -414,6 +414,62 @@ impl<'a> Interpreter<'a> {
         self.core.params.get(n)
     }
 
+    /// The modal state now, as G-code that re-establishes it in a fresh interpreter: a line
+    /// with the units, then one with the distance modes, plane, feed mode, feed rate (not in
+    /// G93, where every block carries its own), spindle speed, coordinate system and path
+    /// control. It is what an MDI session carries from one line to the next (LinuxCNC keeps one
+    /// interpreter for all of MDI). Not in it: tool length offset, cutter compensation, and
+    /// offsets stored by G92 or G10 (those live in parameters).
+    pub fn modal_block(&self) -> String {
+        // Rust prints f64 without an exponent and with the digits that read back exactly.
+        fn num(x: f64) -> String {
+            format!("{x}")
+        }
+        let st = &self.core.st;
+        let mut b = String::from(match st.units {
+            Units::Inch => "G20\n",
+            Units::Mm => "G21\n",
+        });
+        b += if st.absolute { "G90" } else { "G91" };
+        b += if st.ijk_absolute { " G90.1" } else { " G91.1" };
+        b += match st.plane {
+            Plane::XY => " G17",
+            Plane::XZ => " G18",
+            Plane::YZ => " G19",
+        };
+        b += match st.feed_mode {
+            FeedMode::InverseTime => " G93",
+            FeedMode::UnitsPerMinute => " G94",
+            FeedMode::UnitsPerRev => " G95",
+        };
+        if st.feed_mode != FeedMode::InverseTime && st.feed_rate > 0.0 {
+            b += &format!(" F{}", num(st.feed_rate));
+        }
+        if st.speed > 0.0 {
+            b += &format!(" S{}", num(st.speed));
+        }
+        b += match st.origin_index {
+            2 => " G55",
+            3 => " G56",
+            4 => " G57",
+            5 => " G58",
+            6 => " G59",
+            7 => " G59.1",
+            8 => " G59.2",
+            9 => " G59.3",
+            _ => " G54",
+        };
+        match st.control {
+            MotionMode::ExactPath => b += " G61",
+            MotionMode::ExactStop => b += " G61.1",
+            MotionMode::Continuous if st.tolerance > 0.0 => {
+                b += &format!(" G64 P{} Q{}", num(st.tolerance), num(st.naivecam));
+            }
+            MotionMode::Continuous => b += " G64",
+        }
+        b + "\n"
+    }
+
     /// The preamble `rs274` emits before reading the program.
     fn start(&mut self) {
         let c = &mut self.core;
