@@ -431,7 +431,8 @@ function wireControls() {
     msg.className = 'msg';
     const r = await post('/api/mdi', { line });
     if (r.ok) {
-      msg.textContent = `ok: ${line}`;
+      const modes = r.body && r.body.modes;
+      msg.textContent = modes ? `ok: ${line}\nmodes: ${modes}` : `ok: ${line}`;
       msg.className = 'msg ok';
       log('info', `MDI ${line}`);
       mdi.value = '';
