@@ -72,6 +72,9 @@ pub enum FkError {
     NotFinite,
 }
 
+/// Largest joint step of the continuation fallback of [`Hexaglide::fk`] (mm).
+pub const CONTINUATION_STEP_MM: f64 = 20.0;
+
 /// exp([w]×) by Rodrigues' formula, with the series near zero.
 fn exp_so3(w: &Vec3) -> Mat3 {
     let t2 = w.norm_squared();
@@ -88,8 +91,41 @@ fn exp_so3(w: &Vec3) -> Mat3 {
 
 impl Hexaglide {
     /// FK with default options, starting at `guess` (the last pose in a servo loop, home cold).
+    ///
+    /// From a far guess Newton's method can converge to another assembly mode (refused) or
+    /// not at all; then it is retried by continuation: the joints are moved from the guess's
+    /// to `q` in steps of at most [`CONTINUATION_STEP_MM`], each solved from the last. A target
+    /// truly in another assembly mode cannot be reached that way without crossing a singularity,
+    /// so it is still refused, with the first error.
     pub fn fk(&self, q: &Joints, guess: &Pose) -> Result<FkSolution, FkError> {
-        self.fk_with(q, guess, FkOptions::default())
+        let opt = FkOptions::default();
+        let first = match self.fk_with(q, guess, opt) {
+            Ok(sol) => return Ok(sol),
+            Err(e @ (FkError::NotFinite | FkError::BadStart(_))) => return Err(e),
+            Err(e) => e,
+        };
+        let Ok(start) = self.ik(guess) else {
+            return Err(first);
+        };
+        let q0 = start.joints;
+        let span = (q - q0).amax();
+        let n = (math::floor(span / CONTINUATION_STEP_MM) + 1.0).clamp(2.0, 64.0) as usize;
+        let mut at = *guess;
+        let mut iterations = 0;
+        for k in 1..=n {
+            let qk = q0 + (q - q0) * (k as f64 / n as f64);
+            match self.fk_with(&qk, &at, opt) {
+                Ok(sol) => {
+                    iterations += sol.iterations;
+                    at = sol.pose;
+                    if k == n {
+                        return Ok(FkSolution { iterations, ..sol });
+                    }
+                }
+                Err(_) => return Err(first),
+            }
+        }
+        Err(first)
     }
 
     /// FK with explicit options.

@@ -353,6 +353,34 @@ fn both_machines_pass_the_conformance_suite() {
     );
 }
 
+/// True if `p` is in the assembly mode of home (sign of det J_x): poses in the other mode are,
+/// rightly, not found from home (FkError::AssemblyModeChanged).
+fn same_mode(m: &Hexaglide, p: &Pose) -> bool {
+    m.jacobians(p)
+        .is_ok_and(|j| j.det_jx().signum() == m.home_det_sign() as f64)
+}
+
+#[test]
+fn cold_fk_reaches_far_poses_by_continuation() {
+    // Found by the round-trip property (CI, 2026-12-14): from home, Newton's method converged
+    // to the other assembly mode (refused); the continuation fallback finds the pose itself.
+    let m = machine();
+    let tool = kinematics::Tool::new(100.0);
+    let tcp = Pose::from_mm_deg([
+        -225.7430931492465,
+        -145.44716939767346,
+        -763.793414313686,
+        11.688355420109891,
+        5.643977229631226,
+        18.202181942753132,
+    ]);
+    let p = tcp.tcp_to_platform(tool);
+    assert!(same_mode(&m, &p));
+    let q = m.ik(&p).unwrap().joints;
+    let sol = m.fk(&q, &m.home_pose()).unwrap();
+    assert!(sol.pose.max_error(&p) <= 1e-9, "{:?}", sol);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
     /// Any numbers at all, NaN and infinities included: an answer or a typed error, never a panic.
@@ -378,6 +406,7 @@ proptest! {
                               a in -20.0..20.0f64, b in -20.0..20.0f64, c in -20.0..20.0f64) {
         let m = machine();
         let p = Pose::from_mm_deg([x, y, z, a, b, c]);
+        prop_assume!(same_mode(&m, &p));
         let q = m.ik(&p).unwrap().joints;
         let sol = m.fk(&q, &m.home_pose()).unwrap();
         prop_assert!(sol.pose.max_error(&p) <= 1e-9, "{:?} → {:?}", p, sol);
@@ -389,6 +418,7 @@ proptest! {
         let m = machine();
         let tool = kinematics::Tool::new(100.0);
         let tcp = Pose::from_mm_deg([x, y, z, a, b, c]);
+        prop_assume!(same_mode(&m, &tcp.tcp_to_platform(tool)));
         let q = m.ik(&tcp.tcp_to_platform(tool)).unwrap().joints;
         let back = m.fk(&q, &m.home_pose()).unwrap().pose.platform_to_tcp(tool);
         prop_assert!(back.max_error(&tcp) <= 1e-9);
