@@ -166,6 +166,8 @@ struct Ctx {
     guess: Pose,
     seq: u64,
     last_clock: Option<u32>,
+    /// The MCU clock unwrapped (its counter is 32 bits: 71.6 min at 1 MHz).
+    clock_ticks: u64,
     last_pub: Option<Instant>,
     job: Option<JobStatus>,
     line: Option<u32>,
@@ -229,6 +231,7 @@ impl<L: Link> Station<L> {
                 guess,
                 seq: 0,
                 last_clock: None,
+                clock_ticks: 0,
                 last_pub: None,
                 job: None,
                 line: None,
@@ -353,6 +356,10 @@ impl Ctx {
         {
             return;
         }
+        self.clock_ticks = match self.last_clock {
+            Some(prev) => self.clock_ticks + t.clock.wrapping_sub(prev) as u64,
+            None => t.clock as u64,
+        };
         self.last_clock = Some(t.clock);
         self.last_pub = Some(Instant::now());
         self.publish(&t);
@@ -363,7 +370,7 @@ impl Ctx {
         let mpc = self.mm_per_count;
         let axes = t.axes.as_slice();
         let q = Joints::from_fn(|i, _| axes.get(i).map_or(0.0, |a| a.encoder as f64 * mpc));
-        let time_s = t.clock as f64 / self.tick_hz as f64;
+        let time_s = self.clock_ticks as f64 / self.tick_hz as f64;
         let pose = match m.kinematics.forward(&q, &self.guess) {
             Ok(sol) => {
                 self.guess = sol.pose;
