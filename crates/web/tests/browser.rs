@@ -14,12 +14,15 @@
 //! loopback) with a token and checks, with hand-written HTTP/1.1, that the page, the API, a
 //! command and the WebSocket upgrade are refused with 401 without it and served with it.
 
-use std::io::{Read, Write};
-use std::net::{SocketAddr, TcpStream};
+mod common;
+
+use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
+
+use common::request_head;
 
 /// Debian's Chromium; `CHROMIUM=PATH` points elsewhere (tests/browser.mjs reads it too).
 fn chromium() -> PathBuf {
@@ -202,45 +205,6 @@ fn browser_with_token() {
     }
 }
 
-/// One hand-written HTTP/1.1 request; returns the status code and the response head.
-fn http(addr: SocketAddr, method: &str, path: &str, extra: &[&str]) -> (u16, String) {
-    let mut s = TcpStream::connect(addr).expect("connect");
-    s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
-    let mut req = format!("{method} {path} HTTP/1.1\r\nHost: {addr}\r\n");
-    for h in extra {
-        req.push_str(h);
-        req.push_str("\r\n");
-    }
-    if method == "POST" {
-        req.push_str("Content-Type: application/json\r\nContent-Length: 2\r\n");
-    }
-    if !extra.iter().any(|h| h.starts_with("Connection:")) {
-        req.push_str("Connection: close\r\n");
-    }
-    req.push_str("\r\n");
-    if method == "POST" {
-        req.push_str("{}");
-    }
-    s.write_all(req.as_bytes()).unwrap();
-    // Read the head only: an upgrade answer need not close the connection.
-    let mut buf = Vec::new();
-    let mut chunk = [0u8; 4096];
-    while !buf.windows(4).any(|w| w == b"\r\n\r\n") {
-        match s.read(&mut chunk) {
-            Ok(0) => break,
-            Ok(n) => buf.extend_from_slice(&chunk[..n]),
-            Err(e) => panic!("{method} {path}: reading the answer: {e}"),
-        }
-    }
-    let head = String::from_utf8_lossy(&buf).into_owned();
-    let code = head
-        .split_whitespace()
-        .nth(1)
-        .and_then(|c| c.parse().ok())
-        .unwrap_or_else(|| panic!("{method} {path}: not an HTTP answer: {head:?}"));
-    (code, head)
-}
-
 #[test]
 fn token_required_off_loopback() {
     const TOKEN: &str = "t0k3n-for-the-test-5f1c";
@@ -275,7 +239,7 @@ fn token_required_off_loopback() {
     ];
     let mut failures = Vec::new();
     for (method, path, headers) in &cases {
-        let (code, head) = http(addr, method, path, headers);
+        let (code, head) = request_head(addr, method, path, headers);
         println!("{method} {path} {headers:?} without the token → {code}");
         if code != 401 {
             failures.push(format!(
@@ -285,14 +249,14 @@ fn token_required_off_loopback() {
     }
 
     let bearer = format!("Authorization: Bearer {TOKEN}");
-    let (code, head) = http(addr, "GET", "/api/status", &[&bearer]);
+    let (code, head) = request_head(addr, "GET", "/api/status", &[&bearer]);
     println!("GET /api/status with the bearer token → {code}");
     if code != 200 {
         failures.push(format!(
             "GET /api/status with the token: {code}, expected 200\n{head}"
         ));
     }
-    let (code, head) = http(addr, "GET", &format!("/api/status?token={TOKEN}"), &[]);
+    let (code, head) = request_head(addr, "GET", &format!("/api/status?token={TOKEN}"), &[]);
     println!("GET /api/status?token=… → {code}");
     if code != 200 {
         failures.push(format!(
@@ -301,7 +265,7 @@ fn token_required_off_loopback() {
     }
     let mut ws_ok: Vec<&str> = ws.to_vec();
     ws_ok.push(&bearer);
-    let (code, head) = http(addr, "GET", "/api/ws", &ws_ok);
+    let (code, head) = request_head(addr, "GET", "/api/ws", &ws_ok);
     println!("GET /api/ws upgrade with the token → {code}");
     if code != 101 {
         failures.push(format!(

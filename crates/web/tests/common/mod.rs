@@ -27,22 +27,25 @@ impl Answer {
     }
 }
 
-/// Sends one request (`Connection: close`) and reads the whole answer; `extra` are header
-/// lines. A `Host` header naming `addr` is added unless `extra` has one.
-pub fn request(
+/// Connects and writes one request: `Host` naming `addr` unless `extra` has one, the `extra`
+/// header lines, a JSON body for POST, and `Connection: close` unless `extra` has a
+/// `Connection` header (an upgrade).
+fn send(
     addr: SocketAddr,
     method: &str,
     path: &str,
     body: Option<&str>,
     extra: &[&str],
-) -> Answer {
-    let mut s = TcpStream::connect(addr).expect("connect");
-    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+) -> std::io::Result<TcpStream> {
+    let mut s = TcpStream::connect(addr)?;
+    s.set_read_timeout(Some(Duration::from_secs(20)))?;
+    let has = |name: &str| {
+        extra
+            .iter()
+            .any(|h| h.to_ascii_lowercase().starts_with(name))
+    };
     let mut req = format!("{method} {path} HTTP/1.1\r\n");
-    if !extra
-        .iter()
-        .any(|h| h.to_ascii_lowercase().starts_with("host:"))
-    {
+    if !has("host:") {
         req += &format!("Host: {addr}\r\n");
     }
     for h in extra {
@@ -56,18 +59,69 @@ pub fn request(
             body.len()
         );
     }
-    req += "Connection: close\r\n\r\n";
+    if !has("connection:") {
+        req += "Connection: close\r\n";
+    }
+    req += "\r\n";
     req += body;
-    s.write_all(req.as_bytes()).unwrap();
+    s.write_all(req.as_bytes())?;
+    Ok(s)
+}
+
+/// Reads up to the end of the answer's head; returns the head and what followed it.
+fn read_head(s: &mut TcpStream) -> Result<(String, Vec<u8>), String> {
+    let mut buf = Vec::new();
+    let mut chunk = [0u8; 4096];
+    loop {
+        if let Some(i) = buf.windows(4).position(|w| w == b"\r\n\r\n") {
+            let head = String::from_utf8_lossy(&buf[..i + 4]).into_owned();
+            return Ok((head, buf[i + 4..].to_vec()));
+        }
+        match s.read(&mut chunk) {
+            Ok(0) | Err(_) => return Err(String::from_utf8_lossy(&buf).into_owned()),
+            Ok(n) => buf.extend_from_slice(&chunk[..n]),
+        }
+    }
+}
+
+/// The status code of an answer head.
+fn code_of(head: &str, method: &str, path: &str) -> u16 {
+    head.split_whitespace()
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or_else(|| panic!("{method} {path}: not an HTTP answer: {head:?}"))
+}
+
+/// Sends one request (`{}` as the body of a POST) and reads only the answer's head: for
+/// answers that need not close the connection (an upgrade). Returns the code and the head.
+pub fn request_head(addr: SocketAddr, method: &str, path: &str, extra: &[&str]) -> (u16, String) {
+    let mut s = send(
+        addr,
+        method,
+        path,
+        (method == "POST").then_some("{}"),
+        extra,
+    )
+    .unwrap_or_else(|e| panic!("{method} {path}: {e}"));
+    let (head, _) = read_head(&mut s).unwrap_or_else(|h| panic!("{method} {path}: {h:?}"));
+    (code_of(&head, method, path), head)
+}
+
+/// Sends one request (`Connection: close`) and reads the whole answer; `extra` are header
+/// lines. A `Host` header naming `addr` is added unless `extra` has one.
+pub fn request(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    body: Option<&str>,
+    extra: &[&str],
+) -> Answer {
+    let mut s = send(addr, method, path, body, extra).expect("connect and send");
     let mut raw = Vec::new();
     s.read_to_end(&mut raw).expect("reading the answer");
     let text = String::from_utf8_lossy(&raw).into_owned();
     let (head, rest) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
-    let code = head
-        .split_whitespace()
-        .nth(1)
-        .and_then(|c| c.parse().ok())
-        .unwrap_or_else(|| panic!("{method} {path}: not an HTTP answer: {head:?}"));
+    let code = code_of(head, method, path);
     let chunked = head
         .to_ascii_lowercase()
         .contains("transfer-encoding: chunked");
@@ -114,36 +168,21 @@ pub struct Ws {
 impl Ws {
     /// Opens `path`; returns the answer head if the server does not switch protocols.
     pub fn open(addr: SocketAddr, path: &str, extra: &[&str]) -> Result<Ws, String> {
-        let mut s = TcpStream::connect(addr).map_err(|e| e.to_string())?;
-        s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
-        let mut req = format!(
-            "GET {path} HTTP/1.1\r\nHost: {addr}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
-        );
-        for h in extra {
-            req += h;
-            req += "\r\n";
-        }
-        req += "\r\n";
-        s.write_all(req.as_bytes()).map_err(|e| e.to_string())?;
-        let mut buf = Vec::new();
-        let mut chunk = [0u8; 4096];
-        let end = loop {
-            if let Some(i) = buf.windows(4).position(|w| w == b"\r\n\r\n") {
-                break i + 4;
-            }
-            match s.read(&mut chunk) {
-                Ok(0) | Err(_) => return Err(String::from_utf8_lossy(&buf).into_owned()),
-                Ok(n) => buf.extend_from_slice(&chunk[..n]),
-            }
-        };
-        let head = String::from_utf8_lossy(&buf[..end]).into_owned();
+        let mut headers = vec![
+            "Upgrade: websocket",
+            "Connection: Upgrade",
+            "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==",
+            "Sec-WebSocket-Version: 13",
+        ];
+        headers.extend_from_slice(extra);
+        let mut s = send(addr, "GET", path, None, &headers).map_err(|e| e.to_string())?;
+        s.set_read_timeout(Some(Duration::from_secs(10)))
+            .map_err(|e| e.to_string())?;
+        let (head, rest) = read_head(&mut s)?;
         if !head.starts_with("HTTP/1.1 101") {
             return Err(head);
         }
-        Ok(Ws {
-            s,
-            buf: buf[end..].to_vec(),
-        })
+        Ok(Ws { s, buf: rest })
     }
 
     fn fill(&mut self, n: usize) -> bool {
