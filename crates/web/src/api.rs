@@ -605,10 +605,7 @@ async fn jog(State(app): State<Arc<App>>, body: Bytes) -> Answer {
                 format!("G21 G91 G1 {axis}{:.6} F{feed:.3}\nM2\n", b.distance).into();
             let c = preflight_from(&app, &name, text.clone(), &stand).await?;
             if !c.ok {
-                return Err(Fail::refused(format!(
-                    "jog refused: {}",
-                    c.summary().trim_start_matches("line 1: ")
-                )));
+                return Err(Fail::refused(format!("jog refused: {}", c.first_message())));
             }
             app.ask(Command::Run {
                 kind: JobKind::Jog,
@@ -667,10 +664,7 @@ async fn mdi(State(app): State<Arc<App>>, body: Bytes) -> Answer {
     let text: Arc<str> = format!("{modes}{line}\nM2\n").into();
     let c = preflight_from(&app, "MDI", text.clone(), &stand).await?;
     if !c.ok {
-        let first = c
-            .problems
-            .first()
-            .map_or("refused".into(), |p| p.message.clone());
+        let first = c.first_message();
         app.event(Event::warn(format!("MDI {line}: refused: {first}")));
         return Err(Fail::refused(format!("MDI refused: {first}")).with(
             "problems",

@@ -255,6 +255,13 @@ impl CheckInfo {
             None => "no problems".into(),
         }
     }
+
+    /// What the first problem is, without its place (for one-line programs: jogs, MDI).
+    pub fn first_message(&self) -> &str {
+        self.problems
+            .first()
+            .map_or("refused", |p| p.message.as_str())
+    }
 }
 
 /// An event for the page's log.
@@ -270,28 +277,23 @@ pub struct Event {
 }
 
 impl Event {
-    /// An info event.
-    pub fn info(text: impl Into<String>) -> Event {
+    fn at(level: &'static str, text: impl Into<String>) -> Event {
         Event {
             kind: "event",
-            level: "info",
+            level,
             text: text.into(),
         }
+    }
+    /// An info event.
+    pub fn info(text: impl Into<String>) -> Event {
+        Event::at("info", text)
     }
     /// A warning.
     pub fn warn(text: impl Into<String>) -> Event {
-        Event {
-            kind: "event",
-            level: "warn",
-            text: text.into(),
-        }
+        Event::at("warn", text)
     }
     /// An error.
     pub fn error(text: impl Into<String>) -> Event {
-        Event {
-            kind: "event",
-            level: "error",
-            text: text.into(),
-        }
+        Event::at("error", text)
     }
 }
