@@ -38,6 +38,19 @@ pub struct Line<'a> {
     pub number: u32,
 }
 
+impl Line<'_> {
+    /// The span of the whole line in file `file` (column 1).
+    pub fn span(&self, file: usize) -> crate::span::Span {
+        crate::span::Span {
+            file: file as u16,
+            start: self.start,
+            len: self.text.len(),
+            line: self.number,
+            col: 1,
+        }
+    }
+}
+
 /// Reads the line at `cur` and advances it; `None` at end of text.
 pub fn next_line<'a>(text: &'a str, cur: &mut Cursor) -> Option<Line<'a>> {
     let bytes = text.as_bytes();

@@ -346,13 +346,7 @@ impl Interpreter<'_> {
         // look further into it), so only the main program is scanned ahead.
         let text: &str = if file == 0 { &self.files[file].1 } else { "" };
         while let Some(line) = crate::source::next_line(text, &mut cur) {
-            let span = Span {
-                file: file as u16,
-                start: line.start,
-                len: line.text.len(),
-                line: line.number,
-                col: 1,
-            };
+            let span = line.span(file);
             match reader.read(line.text, span, &self.core.params, &mut block, true) {
                 Err(_) => continue,
                 // Nothing after the closing `%` belongs to the program.
@@ -377,13 +371,7 @@ impl Interpreter<'_> {
                 let text: &str = &self.files[id].1;
                 let mut cur = Cursor::START;
                 while let Some(line) = crate::source::next_line(text, &mut cur) {
-                    let span = Span {
-                        file: id as u16,
-                        start: line.start,
-                        len: line.text.len(),
-                        line: line.number,
-                        col: 1,
-                    };
+                    let span = line.span(id);
                     if reader
                         .read(line.text, span, &self.core.params, &mut block, true)
                         .is_err()

@@ -517,25 +517,12 @@ impl<'a> Interpreter<'a> {
             return self.end_of_file();
         };
         self.lines_read += 1;
+        let span = line.span(file);
         if let Some(limit) = self.core.setup.line_limit
             && self.lines_read > limit
         {
-            let span = Span {
-                file: file as u16,
-                start: line.start,
-                len: line.text.len(),
-                line: line.number,
-                col: 1,
-            };
             return Err(GcodeError::new(ErrorKind::LineLimit(limit), span));
         }
-        let span = Span {
-            file: file as u16,
-            start: line.start,
-            len: line.text.len(),
-            line: line.number,
-            col: 1,
-        };
         let skipping = self.ctl.skipping();
         if line.text.as_bytes().contains(&b'#') {
             // Parameters mirroring the state (#5420…, #<_x>…) are brought up
