@@ -97,7 +97,7 @@ fn m0_stops_the_machine_there_until_resume_and_m1_only_with_the_switch() {
     let (_, o) = run_program(text, true, |s, mon| {
         let Some(t) = mon.last else { return };
         let now = s.now().0;
-        if t.state == State::Holding && t.scale_permille == 0 {
+        if t.held_at_rest() {
             let since = *held_since.get_or_insert_with(|| {
                 stops.push((now, std::array::from_fn(|i| t.axes.as_slice()[i].commanded)));
                 now
@@ -127,7 +127,7 @@ fn m0_stops_the_machine_there_until_resume_and_m1_only_with_the_switch() {
     let mut was_held = false;
     let (_, o) = run_program(text, false, |s, mon| {
         let Some(t) = mon.last else { return };
-        let held = t.state == State::Holding && t.scale_permille == 0;
+        let held = t.held_at_rest();
         if held && !was_held {
             count += 1;
         }

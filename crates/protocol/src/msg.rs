@@ -359,6 +359,14 @@ pub struct Telemetry {
     pub axes: PerAxis<AxisTelemetry>,
 }
 
+impl Telemetry {
+    /// Held and standing still (time scale 0): after a feed hold has braked, or at a program
+    /// stop (a PAUSE segment), waiting for `Resume`.
+    pub fn held_at_rest(&self) -> bool {
+        self.state == State::Holding && self.scale_permille == 0
+    }
+}
+
 /// Every message, both directions. Host → MCU ids 0x01–0x0E, MCU → host
 /// 0x81–0x85 (the top bit is the direction).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -690,8 +690,7 @@ impl Ctx {
                     if t.state == State::Running {
                         self.hold_requested = false;
                         self.program_stop = None;
-                    } else if t.state == State::Holding
-                        && t.scale_permille == 0
+                    } else if t.held_at_rest()
                         && !self.hold_requested
                         && self.program_stop.is_none()
                     {

@@ -68,9 +68,7 @@ fn on_interrupt<L: Link>(s: &mut Session<L>, held: &mut bool, pb: &ProgressBar) 
         s.send(Msg::FeedHold);
         pb.println("feed hold: stopping on the path, then aborting (Ctrl-C again aborts now)");
     }
-    let standing = s
-        .latest()
-        .is_some_and(|t| t.state == State::Holding && t.scale_permille == 0);
+    let standing = s.latest().is_some_and(|t| t.held_at_rest());
     if presses > 1 || standing {
         s.abort();
     }
@@ -138,12 +136,7 @@ pub(crate) fn machine_it<L: Link>(
             if mon.last.is_some_and(|t| t.state == State::Running) {
                 resuming = false;
             }
-            if !held
-                && !resuming
-                && let Some(tel) = mon.last
-                && tel.state == State::Holding
-                && tel.scale_permille == 0
-            {
+            if !held && !resuming && mon.last.is_some_and(|t| t.held_at_rest()) {
                 resuming = true;
                 let line = job::stop_line(&stops, mon.ticks).unwrap_or(0);
                 // Through `suspend`: shown also when the bar is hidden (`-q`, no terminal).
