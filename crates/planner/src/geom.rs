@@ -1,5 +1,6 @@
 //! Path primitives of the TCP pose χ = [x, y, z, α, β, γ] and their derivatives in the path
-//! parameter σ: lines, helices (arcs are helices of zero pitch) and G2 corner blends.
+//! parameter σ: lines, helices (arcs are helices of zero pitch), G2 corner blends and the
+//! cubic pieces of fitted splines.
 //!
 //! Owns the closed-form jets (χ, χ′, χ″, χ‴) of each primitive and the TCP → platform map of
 //! a jet for a tool of length L: P = T + R(θ)·[0, 0, L], P′ = T′ + R′·e_z·L, … (DESIGN.md §2).
@@ -49,6 +50,8 @@ pub(crate) enum Shape {
     },
     /// Quartic Bézier with control points `p`, t = σ·inv_len.
     Bezier { p: [V6; 5], inv_len: f64 },
+    /// χ(σ) = c₀ + c₁σ + c₂σ² + c₃σ³: one piece of a fitted cubic B-spline (`fit.rs`).
+    Cubic { c: [V6; 4] },
 }
 
 fn join(p: Vec3, a: Vec3) -> V6 {
@@ -94,6 +97,12 @@ impl Shape {
                     d3: join(p3, Vec3::zeros()),
                 }
             }
+            Shape::Cubic { c } => Jet {
+                x: c[0] + (c[1] + (c[2] + c[3] * s) * s) * s,
+                d1: c[1] + (c[2] * 2.0 + c[3] * (3.0 * s)) * s,
+                d2: c[2] * 2.0 + c[3] * (6.0 * s),
+                d3: c[3] * 6.0,
+            },
             Shape::Bezier { p, inv_len } => {
                 let t = (s * inv_len).clamp(0.0, 1.0);
                 let m = 1.0 - t;

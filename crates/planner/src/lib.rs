@@ -84,6 +84,7 @@
 //! ```
 
 mod error;
+mod fit;
 mod geom;
 mod limits;
 mod moves;

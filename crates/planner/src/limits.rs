@@ -104,6 +104,9 @@ pub struct Config {
     pub jerk_margin: f64,
     /// Orientation tolerance of corner blends (rad), the angular twin of `G64 P`.
     pub orientation_tolerance: f64,
+    /// Longest line (mm) that joins a run of short lines fitted as one curvature-continuous
+    /// spline within `G64 P` (`fit.rs`); 0 blends every corner on its own.
+    pub fit_max_chord: f64,
     /// Distance (mm) between full workspace checks along the path (IK runs at every point).
     pub check_step: f64,
     /// Most repair rounds per window before giving up on a residual violation.
@@ -132,6 +135,7 @@ impl Default for Config {
             accel_margin: 0.995,
             jerk_margin: 0.95,
             orientation_tolerance: 0.002,
+            fit_max_chord: 5.0,
             check_step: 5.0,
             max_repairs: 16,
             filter_factor: 2.0,

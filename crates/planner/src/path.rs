@@ -15,6 +15,7 @@ use std::collections::VecDeque;
 use kinematics::{Pose, Vec3, units::rad};
 
 use crate::error::{ArcProblem, PlanError};
+use crate::fit::{self, Chord};
 use crate::geom::{Jet, Shape, V6, vec6};
 use crate::moves::{Corner, Feed, Move, MoveKind};
 
@@ -34,6 +35,15 @@ const RAPID_FEED_STEP: f64 = 0.2;
 /// Direction change (rad) below which a join counts as tangent.
 const TANGENT: f64 = 1e-6;
 
+/// Longest run of lines fitted as one spline (bounds the work and the latency of a fit; a
+/// run cut here is blended at the cut like any corner).
+const MAX_FIT: usize = 256;
+/// Fewest lines fitted: the first and the last stay lines, the spline runs between them.
+const MIN_FIT: usize = 4;
+/// Largest turn (rad) between two lines of a fitted run: sharper is a corner of the part,
+/// not a chord of a curve.
+const FIT_TURN: f64 = 0.5;
+
 /// What kind of primitive a segment is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SegmentKind {
@@ -43,6 +53,8 @@ pub enum SegmentKind {
     Arc,
     /// A corner blend.
     Blend,
+    /// A piece of a spline fitted to a run of short lines (`fit.rs`).
+    Spline,
 }
 
 /// One primitive of the planned path.
@@ -298,6 +310,10 @@ pub(crate) struct PathBuilder {
     /// Merge run: moves that may still become one line (first..last), with their end points.
     run: Vec<(Move, u64, V6)>,
     run_start: V6,
+    /// Lines collected for a spline fit (`fit.rs`), not yet emitted.
+    chords: Vec<Prim>,
+    /// Longest line (mm) that may join a fitted run; 0 switches fitting off.
+    fit_max_chord: f64,
     /// The move whose end corner is not decided yet, and how much of its start a blend took.
     pending: Option<(Prim, f64)>,
     /// Global s of the next emitted segment.
@@ -311,11 +327,14 @@ impl PathBuilder {
         max_feed: f64,
         default_tolerance: f64,
         orientation_tolerance: f64,
+        fit_max_chord: f64,
     ) -> PathBuilder {
         PathBuilder {
             max_feed,
             default_tolerance,
             orientation_tolerance,
+            chords: Vec::new(),
+            fit_max_chord,
             cur: vec6(start),
             next_idx: 0,
             run: Vec::new(),
@@ -445,10 +464,115 @@ impl PathBuilder {
         Ok(())
     }
 
-    /// Decides the corner between the pending move and `next`, emits the pending move.
+    /// Takes the next primitive: collects runs of short lines for a spline fit, passes the
+    /// rest to the corner decision.
     fn accept(&mut self, next: Prim) {
         if next.len <= 0.0 {
             return; // a move to where we are: nothing to plan
+        }
+        if self.fittable(&next) {
+            let continues = self.chords.last().is_none_or(|last| {
+                last.feed == next.feed
+                    && last.ang_feed == next.ang_feed
+                    && last.corner == next.corner
+                    && angle(&last.dir_end(), &next.dir_start()) <= FIT_TURN
+            });
+            if !continues || self.chords.len() >= MAX_FIT {
+                self.flush_fit();
+            }
+            self.chords.push(next);
+        } else {
+            self.flush_fit();
+            self.corner(next);
+        }
+    }
+
+    /// Whether `p` may be a chord of a fitted run: a translating G1 line, short, under `G64`
+    /// with a tolerance.
+    fn fittable(&self, p: &Prim) -> bool {
+        let tol = self.tolerance(p);
+        p.kind == SegmentKind::Line
+            && !p.rapid
+            && p.dwell.is_none()
+            && p.len <= self.fit_max_chord
+            && tol > 0.0
+            && matches!(p.shape, Shape::Line { d, .. } if (d.fixed_rows::<3>(0).norm() - 1.0).abs() < 1e-9)
+    }
+
+    /// The `G64 P` tolerance a primitive's end corner is blended within (0 under `G61`).
+    fn tolerance(&self, p: &Prim) -> f64 {
+        match p.corner {
+            Corner::Blend { tolerance, .. } => tolerance.unwrap_or(self.default_tolerance),
+            Corner::ExactStop => 0.0,
+        }
+    }
+
+    /// Emits the collected run: fitted where it fits, split at the vertices where it does not.
+    fn flush_fit(&mut self) {
+        let run = std::mem::take(&mut self.chords);
+        self.emit_run(&run);
+        self.chords = run;
+        self.chords.clear();
+    }
+
+    fn emit_run(&mut self, run: &[Prim]) {
+        if run.len() < MIN_FIT {
+            for p in run {
+                self.corner(*p);
+            }
+            return;
+        }
+        let chords: Vec<Chord> = run
+            .iter()
+            .filter_map(|p| match p.shape {
+                Shape::Line { c0, d } => Some(Chord {
+                    a: c0,
+                    d,
+                    len: p.len,
+                }),
+                _ => None,
+            })
+            .collect();
+        let res = fit::fit(&chords, self.tolerance(&run[0]), self.orientation_tolerance);
+        match res {
+            Err(fit::Split(v)) => {
+                self.emit_run(&run[..v]);
+                self.emit_run(&run[v..]);
+            }
+            Ok(f) => {
+                let (first, last) = (run[0], run[run.len() - 1]);
+                let mut head = first;
+                head.len = f.head;
+                head.end = chords[0].a + chords[0].d * f.head;
+                self.corner(head);
+                let m = run.len();
+                for piece in &f.pieces {
+                    let shape = Shape::Cubic { c: piece.c };
+                    self.corner(Prim {
+                        shape,
+                        kind: SegmentKind::Spline,
+                        len: piece.len,
+                        end: shape.eval(piece.len).x,
+                        moves: (run[piece.chords.0].moves.0, run[piece.chords.1].moves.1),
+                        ..run[piece.along]
+                    });
+                }
+                let mut tail = last;
+                let start = chords[m - 1].a + chords[m - 1].d * (chords[m - 1].len - f.tail);
+                tail.shape = Shape::Line {
+                    c0: start,
+                    d: chords[m - 1].d,
+                };
+                tail.len = f.tail;
+                self.corner(tail);
+            }
+        }
+    }
+
+    /// Decides the corner between the pending move and `next`, emits the pending move.
+    fn corner(&mut self, next: Prim) {
+        if next.len <= 0.0 {
+            return;
         }
         let Some((prev, trim)) = self.pending.take() else {
             self.pending = Some((next, 0.0));
@@ -478,10 +602,7 @@ impl PathBuilder {
             self.pending = Some((next, 0.0));
             return;
         }
-        let tol = match prev.corner {
-            Corner::Blend { tolerance, .. } => tolerance.unwrap_or(self.default_tolerance),
-            Corner::ExactStop => 0.0,
-        };
+        let tol = self.tolerance(&prev);
         let lines = prev.kind == SegmentKind::Line && next.kind == SegmentKind::Line;
         if !lines || tol <= 0.0 {
             self.emit(&prev, trim, prev.len, Some(0.0));
@@ -535,6 +656,7 @@ impl PathBuilder {
     }
 
     fn stop_pending(&mut self, dwell: f64) {
+        self.flush_fit();
         if let Some((prev, trim)) = self.pending.take() {
             self.emit(&prev, trim, prev.len, Some(dwell));
         } else if dwell > 0.0 {
@@ -573,7 +695,7 @@ impl PathBuilder {
                 c0: c0 + d * from,
                 d,
             },
-            Shape::Helix { .. } | Shape::Bezier { .. } => p.shape, // never trimmed
+            Shape::Helix { .. } | Shape::Bezier { .. } | Shape::Cubic { .. } => p.shape, // never trimmed
         };
         let stop = match (stop, p.dwell) {
             (Some(a), Some(b)) => Some(a + b),

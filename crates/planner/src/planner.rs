@@ -57,7 +57,7 @@ const BLEND_INTERVALS: usize = 4;
 fn grid_positions(len: f64, n: usize, kind: SegmentKind) -> Vec<f64> {
     let h = len / n as f64;
     let mut out = Vec::with_capacity(n + 16);
-    let levels = if kind == SegmentKind::Blend {
+    let levels = if matches!(kind, SegmentKind::Blend | SegmentKind::Spline) {
         0
     } else {
         ((h / FINE_STEP).log2().floor().max(0.0) as usize).min(6)
@@ -252,6 +252,7 @@ impl<'k> Planner<'k> {
                 lim.max_feed,
                 lim.default_tolerance,
                 cfg.orientation_tolerance,
+                cfg.fit_max_chord,
             ),
             segs: VecDeque::new(),
             grid: Vec::new(),

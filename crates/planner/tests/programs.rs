@@ -186,10 +186,11 @@ fn dense_cam_polyline() {
     }
     let (plan, rep) = run(&moves);
     assert_clean("dense CAM", &plan, &rep, 0.01);
-    // The target is 0.80; blending every chord corner makes the curvature oscillate
-    // along the wave and its geometric jerk (which the jerk-free bound ignores) caps the speed.
+    // The target: 0.80. The chords are fitted as one spline (0.88); blending each
+    // chord corner on its own made the curvature oscillate along the wave, and its geometric
+    // jerk (which the jerk-free bound ignores) capped the speed (0.63).
     assert!(
-        plan.stats.efficiency() >= 0.60,
+        plan.stats.efficiency() >= 0.80,
         "{}",
         figures("dense CAM", &plan, &rep)
     );
