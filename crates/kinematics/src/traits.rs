@@ -43,31 +43,25 @@ pub trait Kinematics {
     fn check(&self, pose: &Pose, sink: &mut dyn FnMut(Violation)) -> Option<Joints>;
 }
 
-/// [u_axis]× for the elementary rotation axes.
-fn hat(axis: usize) -> Mat3 {
-    match axis {
-        0 => Mat3::new(0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0),
-        1 => Mat3::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0),
-        _ => Mat3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    }
-}
-
-/// R, R′, R″ of R = Rx(α)·Ry(β)·Rz(γ) along a path, from F(θ) = exp(K·θ):
-/// F′ = F·K·θ′, F″ = F·(K·θ″ + K²·θ′²), and the product rule for three factors.
-pub(crate) fn rotation_derivatives(ang: &Vec3, d1: &Vec3, d2: &Vec3) -> (Mat3, Mat3, Mat3) {
-    let f: [Mat3; 3] = core::array::from_fn(|k| elementary(k, ang[k]));
-    let f1: [Mat3; 3] = core::array::from_fn(|k| f[k] * hat(k) * d1[k]);
-    let f2: [Mat3; 3] = core::array::from_fn(|k| {
-        let h = hat(k);
-        f[k] * (h * d2[k] + h * h * (d1[k] * d1[k]))
-    });
-    let [a, b, c] = f;
-    let [a1, b1, c1] = f1;
-    let [a2, b2, c2] = f2;
-    let r = a * b * c;
-    let r1 = a1 * b * c + a * b1 * c + a * b * c1;
-    let r2 = a2 * b * c + a * b2 * c + a * b * c2 + (a1 * b1 * c + a1 * b * c1 + a * b1 * c1) * 2.0;
-    (r, r1, r2)
+/// R, ω and ω′ of R = Rx(α)·Ry(β)·Rz(γ) along a path with angle derivatives θ′ = `d1`,
+/// θ″ = `d2`, where R′ = [ω]×R and R″ = [ω′]×R + [ω]×[ω]×R. With F_k = exp(K_k·θ_k),
+/// R′ = [e_x α′]×R + [Rx·e_y β′]×R + [RxRy·e_z γ′]×R (Q[v]×Qᵀ = [Qv]×), so
+/// ω = e_x α′ + Rx·e_y β′ + RxRy·e_z γ′ and, as each axis turns with the factors before it,
+/// ω′ = e_x α″ + Rx·e_y β″ + RxRy·e_z γ″ + (e_x α′)×(Rx·e_y) β′ + (e_x α′ + Rx·e_y β′)×(RxRy·e_z) γ′.
+/// Three cross products per arm instead of the 20 matrix products of differentiating the
+/// factors (callgrind: path derivatives were 14 % of the planner's instructions on dense CAM).
+pub(crate) fn angular_rates(ang: &Vec3, d1: &Vec3, d2: &Vec3) -> (Mat3, Vec3, Vec3) {
+    let rx = elementary(0, ang[0]);
+    let rxy = rx * elementary(1, ang[1]);
+    let r = rxy * elementary(2, ang[2]);
+    let ex = Vec3::x();
+    let ey: Vec3 = rx.column(1).into_owned();
+    let ez: Vec3 = rxy.column(2).into_owned();
+    let wa = ex * d1[0];
+    let wab = wa + ey * d1[1];
+    let w = wab + ez * d1[2];
+    let dw = ex * d2[0] + ey * d2[1] + ez * d2[2] + wa.cross(&ey) * d1[1] + wab.cross(&ez) * d1[2];
+    (r, w, dw)
 }
 
 impl Kinematics for Hexaglide {
@@ -97,12 +91,20 @@ impl Kinematics for Hexaglide {
         d1: &nalgebra::Vector6<f64>,
         d2: &nalgebra::Vector6<f64>,
     ) -> Result<PathDerivatives, IkError> {
-        let sol = self.ik(pose)?;
+        if !(pose
+            .pos
+            .iter()
+            .chain(pose.angles.iter())
+            .all(|v| v.is_finite()))
+        {
+            return Err(IkError::NotFinite);
+        }
         let v1 = Vec3::new(d1[0], d1[1], d1[2]);
         let v2 = Vec3::new(d2[0], d2[1], d2[2]);
         let w1 = Vec3::new(d1[3], d1[4], d1[5]);
         let w2 = Vec3::new(d2[3], d2[4], d2[5]);
-        let (r, r1, r2) = rotation_derivatives(&pose.angles, &w1, &w2);
+        let (r, w, dw) = angular_rates(&pose.angles, &w1, &w2);
+        let sol = self.ik_rot(&pose.pos, &r)?;
         let mut out = PathDerivatives {
             q: sol.joints,
             dq: Joints::zeros(),
@@ -111,9 +113,11 @@ impl Kinematics for Hexaglide {
         for arm in Arm::ALL {
             let i = arm.index();
             let g = &self.geometry.arms[i];
-            let b = pose.pos + r * g.b - g.s;
-            let b1 = v1 + r1 * g.b; // b′ = P′ + R′·B
-            let b2 = v2 + r2 * g.b; // b″ = P″ + R″·B
+            let rb = r * g.b;
+            let b = pose.pos + rb - g.s;
+            let wrb = w.cross(&rb);
+            let b1 = v1 + wrb; // b′ = P′ + R′·B
+            let b2 = v2 + dw.cross(&rb) + w.cross(&wrb); // b″ = P″ + R″·B
             let s = sol.reach[i];
             // s² = l² − b_y² − b_z²  ⇒  s′ = −(b_y b_y′ + b_z b_z′)/s,
             // s″ = −(b_y′² + b_y b_y″ + b_z′² + b_z b_z″ + s′²)/s.

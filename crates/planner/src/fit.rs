@@ -61,6 +61,8 @@ pub(crate) struct Fitted {
     pub head: f64,
     pub tail: f64,
     pub pieces: Vec<Piece>,
+    /// The largest |C′| (position) sampled on any piece.
+    pub speed: f64,
 }
 
 /// Why a run cannot be fitted as one spline: split it at this vertex (1 ≤ v ≤ m − 1).
@@ -147,6 +149,7 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         .map(|i| (i.saturating_sub(3)).min(n) as f64 * h)
         .collect();
     let mut pieces = Vec::with_capacity(n);
+    let mut speed: f64 = 1.0;
     for k in 0..n {
         let t: [f64; 6] = core::array::from_fn(|i| u[k + 1 + i]);
         let cp: [V6; 4] = core::array::from_fn(|i| d[k + i]);
@@ -166,8 +169,9 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         // The piece's control points lie on the polyline within ±2h of its middle.
         let mid = s0 + (k as f64 + 0.5) * h;
         let chords_near = (poly.chord(mid - 2.0 * h), poly.chord(mid + 2.0 * h));
-        if let Some(bad) = off(&c, h, &chords[chords_near.0..=chords_near.1], tol, otol) {
-            return Err(Split(split_vertex(&poly, s0 + k as f64 * h + bad, h)));
+        match off(&c, h, &chords[chords_near.0..=chords_near.1], tol, otol) {
+            Ok(v) => speed = speed.max(v),
+            Err(bad) => return Err(Split(split_vertex(&poly, s0 + k as f64 * h + bad, h))),
         }
         pieces.push(Piece {
             len: h,
@@ -180,6 +184,7 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         head: s0,
         tail: chords[m - 1].len,
         pieces,
+        speed,
     })
 }
 
@@ -198,13 +203,13 @@ fn split_vertex(poly: &Polyline, sigma: f64, h: f64) -> usize {
     best.1
 }
 
-/// σ within the piece of the first sample that strays beyond the tolerances from the
-/// nearest of `near`, or whose speed |C′| is far from 1 (σ close to arc length; far from it
+/// The largest sampled speed |C′| of the piece, or σ within the piece of the first sample
+/// that strays beyond the tolerances from the nearest of `near`, or whose speed is far from 1 (σ close to arc length; far from it
 /// the parameter would distort the planner's grid and its geometric-jerk caps). Samples: 9
 /// equally spaced, and where the piece crosses the bisector of each vertex between `near`
 /// chords — the distance to a polyline peaks there with a kink (the nearer chord changes), so
 /// equal spacing alone missed up to 0.0017 mm of a 17° corner.
-fn off(c: &[V6; 4], len: f64, near: &[Chord], tol: f64, otol: f64) -> Option<f64> {
+fn off(c: &[V6; 4], len: f64, near: &[Chord], tol: f64, otol: f64) -> Result<f64, f64> {
     let eval = |s: f64| {
         (
             c[0] + (c[1] + (c[2] + c[3] * s) * s) * s,
@@ -225,15 +230,26 @@ fn off(c: &[V6; 4], len: f64, near: &[Chord], tol: f64, otol: f64) -> Option<f64
                 best = (dist, off.fixed_rows::<3>(3).amax());
             }
         }
-        !(best.0 <= MARGIN * tol && best.1 <= MARGIN * otol && (0.5..=2.0).contains(&speed))
+        let ok = best.0 <= MARGIN * tol && best.1 <= MARGIN * otol && (0.5..=2.0).contains(&speed);
+        (ok, speed)
     };
+    let mut fastest: f64 = 0.0;
     for i in 0..=SAMPLES {
         let s = len * i as f64 / SAMPLES as f64;
-        if bad(s) {
-            return Some(s);
+        let (ok, speed) = bad(s);
+        if !ok {
+            return Err(s);
         }
+        fastest = fastest.max(speed);
     }
+    let step = len / SAMPLES as f64;
     for w in near.windows(2) {
+        // Between samples the kinked distance rises at most |C′|·sin(turn) ≤ 2·turn per σ
+        // above the nearer sample: a gentle vertex cannot hide a peak (most of CAM).
+        let turn = (w[1].d - w[0].d).fixed_rows::<3>(0).norm();
+        if turn * step <= 0.5 * (1.0 - MARGIN) * tol {
+            continue;
+        }
         let v = w[1].a.fixed_rows::<3>(0).into_owned();
         let n = (w[0].d + w[1].d).fixed_rows::<3>(0).into_owned();
         let side = |s: f64| (eval(s).0.fixed_rows::<3>(0) - v).dot(&n);
@@ -253,11 +269,13 @@ fn off(c: &[V6; 4], len: f64, near: &[Chord], tol: f64, otol: f64) -> Option<f64
             }
         }
         let s = 0.5 * (lo + hi);
-        if bad(s) {
-            return Some(s);
+        let (ok, speed) = bad(s);
+        if !ok {
+            return Err(s);
         }
+        fastest = fastest.max(speed);
     }
-    None
+    Ok(fastest)
 }
 
 #[cfg(test)]
@@ -307,8 +325,8 @@ mod tests {
             .iter()
             .map(|p| {
                 (
-                    Shape::Cubic { c: p.c }.eval(0.0),
-                    Shape::Cubic { c: p.c }.eval(p.len),
+                    Shape::Cubic { c: p.c, speed: 1.0 }.eval(0.0),
+                    Shape::Cubic { c: p.c, speed: 1.0 }.eval(p.len),
                 )
             })
             .collect();
@@ -332,7 +350,7 @@ mod tests {
         // turn at P₁ is taken a little late); σ is arc length.
         for (n, p) in f.pieces.iter().enumerate() {
             for i in 0..=4 {
-                let j = Shape::Cubic { c: p.c }.eval(p.len * i as f64 / 4.0);
+                let j = Shape::Cubic { c: p.c, speed: 1.0 }.eval(p.len * i as f64 / 4.0);
                 let p1 = j.d1.fixed_rows::<3>(0).into_owned();
                 let p2 = j.d2.fixed_rows::<3>(0).into_owned();
                 let k = p1.cross(&p2).norm() / p1.norm().powi(3) * 40.0;
@@ -364,7 +382,7 @@ mod tests {
         let f = fit(&chords(&pts), 0.01, 0.002).expect("a line fits");
         for p in &f.pieces {
             for i in 0..=4 {
-                let j = Shape::Cubic { c: p.c }.eval(p.len * i as f64 / 4.0);
+                let j = Shape::Cubic { c: p.c, speed: 1.0 }.eval(p.len * i as f64 / 4.0);
                 assert!((j.d1[0] - 1.0).abs() < 1e-9 && j.d2.amax() < 1e-6 && j.d3.amax() < 1e-3);
             }
         }

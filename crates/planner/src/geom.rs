@@ -50,8 +50,11 @@ pub(crate) enum Shape {
     },
     /// Quartic Bézier with control points `p`, t = σ·inv_len.
     Bezier { p: [V6; 5], inv_len: f64 },
-    /// χ(σ) = c₀ + c₁σ + c₂σ² + c₃σ³: one piece of a fitted cubic B-spline (`fit.rs`).
-    Cubic { c: [V6; 4] },
+    /// χ(σ) = c₀ + c₁σ + c₂σ² + c₃σ³: one piece of a fitted cubic B-spline (`fit.rs`), and
+    /// an upper bound of its TCP speed |p′| over its whole run (≈ 1; the feed cap uses it, so
+    /// the cap is constant along the run instead of following |p′|'s 10⁻⁵ wobble, which the
+    /// jerk filter overshot).
+    Cubic { c: [V6; 4], speed: f64 },
 }
 
 fn join(p: Vec3, a: Vec3) -> V6 {
@@ -97,7 +100,7 @@ impl Shape {
                     d3: join(p3, Vec3::zeros()),
                 }
             }
-            Shape::Cubic { c } => Jet {
+            Shape::Cubic { c, .. } => Jet {
                 x: c[0] + (c[1] + (c[2] + c[3] * s) * s) * s,
                 d1: c[1] + (c[2] * 2.0 + c[3] * (3.0 * s)) * s,
                 d2: c[2] * 2.0 + c[3] * (6.0 * s),

@@ -547,7 +547,12 @@ impl PathBuilder {
                 self.corner(head);
                 let m = run.len();
                 for piece in &f.pieces {
-                    let shape = Shape::Cubic { c: piece.c };
+                    // A margin over the sampled maximum for what falls between samples
+                    // (|C′| varies by ~10⁻⁵ along a piece).
+                    let shape = Shape::Cubic {
+                        c: piece.c,
+                        speed: f.speed * (1.0 + 1e-6),
+                    };
                     self.corner(Prim {
                         shape,
                         kind: SegmentKind::Spline,

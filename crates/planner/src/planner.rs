@@ -25,7 +25,7 @@ use std::collections::VecDeque;
 use kinematics::{IkError, Joints, Kinematics, Pose, Tool, Vec3, Violation};
 
 use crate::error::PlanError;
-use crate::geom::{self, Jet};
+use crate::geom::{self, Jet, Shape};
 use crate::limits::{Config, Limits};
 use crate::moves::Move;
 use crate::output::Knot;
@@ -51,6 +51,12 @@ const FINE_STEP: f64 = 0.05;
 /// interval ends bound it). 8 doubled the grid of dense CAM, whose path is all blends of
 /// small turns; corners turning more than ~6° keep 8.
 const BLEND_INTERVALS: usize = 4;
+
+/// On a fitted spline a grid point ends the first piece at least this share of `grid_step`
+/// past the previous one. Knots interpolate q′ between grid points (`joint_derivatives`), and
+/// its error grows with the interval: a whole `grid_step` (1.2 mm of 0.4 mm pieces) left
+/// sampled joint jerks of 1.15× the limit to repair on dense CAM, 0.7 four, 0.5 none.
+const SPLINE_GRID: f64 = 0.5;
 
 /// σ of the grid points of a segment after its start: `n` equal intervals, the first and last
 /// halved repeatedly down to `FINE_STEP` (lines and arcs; blends are already fine).
@@ -392,7 +398,10 @@ impl<'k> Planner<'k> {
                 x_jerk = x_jerk.min((GEOMETRIC_JERK_SHARE * l.cart_jerk / p3).powf(2.0 / 3.0));
             }
         }
-        let p1 = jet.d1.fixed_rows::<3>(0).norm();
+        let p1 = match seg.shape {
+            Shape::Cubic { speed, .. } => speed,
+            _ => jet.d1.fixed_rows::<3>(0).norm(),
+        };
         if p1 > 0.0 {
             x_cart = x_cart.min((seg.feed / p1).powi(2));
         }
@@ -463,7 +472,29 @@ impl<'k> Planner<'k> {
             return Ok(());
         }
         self.segs.push_back(seg);
-        let n = ((seg.len / self.cfg.grid_step).ceil() as usize).max(2);
+        // A fitted spline is C² across its pieces: its grid need not stop at every piece (a
+        // CAM chord of 0.4 mm), only about every `SPLINE_GRID·grid_step` and at its end.
+        if seg.kind == SegmentKind::Spline
+            && seg.stop.is_none()
+            && let Some(last) = self.grid.last()
+            && !last.stop
+            && seg.s1() - last.s < SPLINE_GRID * self.cfg.grid_step
+            && self
+                .path
+                .out
+                .front()
+                .is_some_and(|g| g.kind == SegmentKind::Spline)
+        {
+            return Ok(());
+        }
+
+        let n = ((seg.len / self.cfg.grid_step).ceil() as usize).max(
+            if seg.kind == SegmentKind::Spline {
+                1
+            } else {
+                2
+            },
+        );
         let n = if seg.kind == SegmentKind::Blend {
             // A sharp corner is a deep dip of the envelope: twice the points.
             let (a, b) = (seg.eval(seg.s0).d1, seg.eval(seg.s1()).d1);
