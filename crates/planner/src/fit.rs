@@ -61,7 +61,7 @@ pub(crate) struct Fitted {
     pub head: f64,
     pub tail: f64,
     pub pieces: Vec<Piece>,
-    /// The largest |C′| (position) sampled on any piece.
+    /// An upper bound of |C′| (position) on every piece.
     pub speed: f64,
 }
 
@@ -69,9 +69,8 @@ pub(crate) struct Fitted {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Split(pub usize);
 
-/// Samples per piece for the tolerance check (the deviation varies smoothly along a piece;
-/// the check uses a 5 % margin for what falls between samples).
-const SAMPLES: usize = 8;
+/// Share of the tolerances the sampled deviation may use (the rest covers what falls
+/// between samples, `off`).
 const MARGIN: f64 = 0.95;
 
 /// The blossom b(x₁, x₂, x₃) of the cubic B-spline piece with control points `d` and knots
@@ -148,30 +147,84 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
     let u: Vec<f64> = (0..n + 7)
         .map(|i| (i.saturating_sub(3)).min(n) as f64 * h)
         .collect();
+    // Turn at each vertex (rad, position) and how many chords before each turn the angles.
+    let turn: Vec<f64> = (0..m)
+        .map(|v| {
+            if v == 0 {
+                return 0.0;
+            }
+            let dd = (chords[v].d - chords[v - 1].d).fixed_rows::<3>(0).norm();
+            2.0 * (0.5 * dd).min(1.0).asin()
+        })
+        .collect();
+    let mut spinning = Vec::with_capacity(m + 1);
+    spinning.push(0usize);
+    for c in chords {
+        let spins = c.d.fixed_rows::<3>(3).amax() > 0.0;
+        spinning.push(spinning[spinning.len() - 1] + usize::from(spins));
+    }
     let mut pieces = Vec::with_capacity(n);
     let mut speed: f64 = 1.0;
     for k in 0..n {
-        let t: [f64; 6] = core::array::from_fn(|i| u[k + 1 + i]);
         let cp: [V6; 4] = core::array::from_fn(|i| d[k + i]);
-        let (t2, t3) = (t[2], t[3]);
-        let bz = [
-            blossom(&cp, &t, [t2, t2, t2]),
-            blossom(&cp, &t, [t2, t2, t3]),
-            blossom(&cp, &t, [t2, t3, t3]),
-            blossom(&cp, &t, [t3, t3, t3]),
-        ];
-        let c = [
-            bz[0],
-            (bz[1] - bz[0]) * (3.0 / h),
-            (bz[2] - bz[1] * 2.0 + bz[0]) * (3.0 / (h * h)),
-            (bz[3] - bz[2] * 3.0 + bz[1] * 3.0 - bz[0]) / (h * h * h),
-        ];
-        // The piece's control points lie on the polyline within ±2h of its middle.
+        let bz = if (2..=n - 3).contains(&k) {
+            // Uniform knots: the Bézier points of the uniform cubic B-spline.
+            let [a, b, c, e] = cp;
+            [
+                (a + b * 4.0 + c) / 6.0,
+                (b * 2.0 + c) / 3.0,
+                (b + c * 2.0) / 3.0,
+                (b + c * 4.0 + e) / 6.0,
+            ]
+        } else {
+            let t: [f64; 6] = core::array::from_fn(|i| u[k + 1 + i]);
+            let (t2, t3) = (t[2], t[3]);
+            [
+                blossom(&cp, &t, [t2, t2, t2]),
+                blossom(&cp, &t, [t2, t2, t3]),
+                blossom(&cp, &t, [t2, t3, t3]),
+                blossom(&cp, &t, [t3, t3, t3]),
+            ]
+        };
+        let c = power(&bz, h);
+        // |C′| lies between the smallest projection of its Bézier derivative points on the
+        // middle one and the largest of their norms (the hodograph's convex hull).
+        let pos = |v: V6| v.fixed_rows::<3>(0).into_owned();
+        let hd =
+            [pos(bz[1] - bz[0]), pos(bz[2] - bz[1]), pos(bz[3] - bz[2])].map(|v| v * (3.0 / h));
+        speed = speed.max(hd.iter().map(|v| v.norm()).fold(0.0, f64::max));
+        let axis = hd[1].normalize();
+        let slowest = hd
+            .iter()
+            .map(|v| v.dot(&axis))
+            .fold(f64::INFINITY, f64::min);
+        // The piece lies within about ±1.5h of its middle along the polyline: between the
+        // arc positions of its first and last control points.
         let mid = s0 + (k as f64 + 0.5) * h;
-        let chords_near = (poly.chord(mid - 2.0 * h), poly.chord(mid + 2.0 * h));
-        match off(&c, h, &chords[chords_near.0..=chords_near.1], tol, otol) {
-            Ok(v) => speed = speed.max(v),
-            Err(bad) => return Err(Split(split_vertex(&poly, s0 + k as f64 * h + bad, h))),
+        let chords_near = (poly.chord(mid - 1.5 * h), poly.chord(mid + 1.5 * h));
+        // Control points d₃ … dₙ₋₁ lie on the polyline (arc s0 + (i − 1)h): a piece of four
+        // of them lies in their convex hull, within L·Θ/4 of the polyline stretch of length
+        // L = 3h and total turn Θ they span (the sagitta bound of a polyline): no sampling.
+        let (c_lo, c_hi) = chords_near;
+        let hull_bound = (3..=n.saturating_sub(4)).contains(&k)
+            && slowest >= 0.5
+            && spinning[c_hi + 1] == spinning[c_lo]
+            && 3.0 * h * turn[c_lo + 1..=c_hi].iter().sum::<f64>() / 4.0 <= MARGIN * tol;
+        if !hull_bound {
+            // Samples enough that the deviation cannot peak unseen between two of them away
+            // from a vertex: it rises at most |C″|·(Δ/2)²/2 over the nearer sample,
+            // |C″| ≤ 6·|Δ²B|/h², and that must stay under half the check's 5 % margin.
+            let d2 = pos(bz[0] - bz[1] * 2.0 + bz[2])
+                .norm()
+                .max(pos(bz[1] - bz[2] * 2.0 + bz[3]).norm());
+            let samples = ((6.0 * d2 / (8.0 * 0.5 * (1.0 - MARGIN) * tol))
+                .sqrt()
+                .ceil() as usize)
+                .clamp(2, 16);
+            let near = &chords[c_lo..=c_hi];
+            if let Err(bad) = off(&c, h, samples, near, tol, otol) {
+                return Err(Split(split_vertex(&poly, s0 + k as f64 * h + bad, h)));
+            }
         }
         pieces.push(Piece {
             len: h,
@@ -186,6 +239,16 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         pieces,
         speed,
     })
+}
+
+/// The power form c₀ + c₁σ + c₂σ² + c₃σ³ on [0, h] of the cubic Bézier curve `bz`.
+fn power(bz: &[V6; 4], h: f64) -> [V6; 4] {
+    [
+        bz[0],
+        (bz[1] - bz[0]) * (3.0 / h),
+        (bz[2] - bz[1] * 2.0 + bz[0]) * (3.0 / (h * h)),
+        (bz[3] - bz[2] * 3.0 + bz[1] * 3.0 - bz[0]) / (h * h * h),
+    ]
 }
 
 /// The vertex to split at for a deviation at arc length σ: the sharpest turn within 2h.
@@ -203,20 +266,27 @@ fn split_vertex(poly: &Polyline, sigma: f64, h: f64) -> usize {
     best.1
 }
 
-/// The largest sampled speed |C′| of the piece, or σ within the piece of the first sample
-/// that strays beyond the tolerances from the nearest of `near`, or whose speed is far from 1 (σ close to arc length; far from it
-/// the parameter would distort the planner's grid and its geometric-jerk caps). Samples: 9
-/// equally spaced, and where the piece crosses the bisector of each vertex between `near`
-/// chords — the distance to a polyline peaks there with a kink (the nearer chord changes), so
-/// equal spacing alone missed up to 0.0017 mm of a 17° corner.
-fn off(c: &[V6; 4], len: f64, near: &[Chord], tol: f64, otol: f64) -> Result<f64, f64> {
+/// σ within the piece of the first sample that strays beyond the tolerances from the
+/// nearest of `near`, or whose speed |C′| is far from 1 (σ close to arc length; far from it
+/// the parameter would distort the planner's grid and its geometric-jerk caps). Samples:
+/// `samples` + 1 equally spaced, and where the piece crosses the bisector of each vertex
+/// between `near` chords — the distance to a polyline peaks there with a kink (the nearer
+/// chord changes), so equal spacing alone missed up to 0.0017 mm of a 17° corner.
+fn off(
+    c: &[V6; 4],
+    len: f64,
+    samples: usize,
+    near: &[Chord],
+    tol: f64,
+    otol: f64,
+) -> Result<(), f64> {
     let eval = |s: f64| {
         (
             c[0] + (c[1] + (c[2] + c[3] * s) * s) * s,
             c[1] + (c[2] * 2.0 + c[3] * (3.0 * s)) * s,
         )
     };
-    let bad = |s: f64| {
+    let fine = |s: f64| {
         let (x, d1) = eval(s);
         let speed = d1.fixed_rows::<3>(0).norm();
         let mut best = (f64::INFINITY, 0.0);
@@ -230,19 +300,15 @@ fn off(c: &[V6; 4], len: f64, near: &[Chord], tol: f64, otol: f64) -> Result<f64
                 best = (dist, off.fixed_rows::<3>(3).amax());
             }
         }
-        let ok = best.0 <= MARGIN * tol && best.1 <= MARGIN * otol && (0.5..=2.0).contains(&speed);
-        (ok, speed)
+        best.0 <= MARGIN * tol && best.1 <= MARGIN * otol && (0.5..=2.0).contains(&speed)
     };
-    let mut fastest: f64 = 0.0;
-    for i in 0..=SAMPLES {
-        let s = len * i as f64 / SAMPLES as f64;
-        let (ok, speed) = bad(s);
-        if !ok {
+    for i in 0..=samples {
+        let s = len * i as f64 / samples as f64;
+        if !fine(s) {
             return Err(s);
         }
-        fastest = fastest.max(speed);
     }
-    let step = len / SAMPLES as f64;
+    let step = len / samples as f64;
     for w in near.windows(2) {
         // Between samples the kinked distance rises at most |C′|·sin(turn) ≤ 2·turn per σ
         // above the nearer sample: a gentle vertex cannot hide a peak (most of CAM).
@@ -269,13 +335,11 @@ fn off(c: &[V6; 4], len: f64, near: &[Chord], tol: f64, otol: f64) -> Result<f64
             }
         }
         let s = 0.5 * (lo + hi);
-        let (ok, speed) = bad(s);
-        if !ok {
+        if !fine(s) {
             return Err(s);
         }
-        fastest = fastest.max(speed);
     }
-    Ok(fastest)
+    Ok(())
 }
 
 #[cfg(test)]

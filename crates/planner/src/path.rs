@@ -547,11 +547,9 @@ impl PathBuilder {
                 self.corner(head);
                 let m = run.len();
                 for piece in &f.pieces {
-                    // A margin over the sampled maximum for what falls between samples
-                    // (|C′| varies by ~10⁻⁵ along a piece).
                     let shape = Shape::Cubic {
                         c: piece.c,
-                        speed: f.speed * (1.0 + 1e-6),
+                        speed: f.speed,
                     };
                     self.corner(Prim {
                         shape,
