@@ -60,6 +60,10 @@ impl Pose {
 
     /// R = Rx(α)·Ry(β)·Rz(γ).
     pub fn rotation(&self) -> Mat3 {
+        if self.angles == Vec3::zeros() {
+            // A 3-axis program's every pose: three sin_cos calls spared (a third of the IK).
+            return Mat3::identity();
+        }
         let (sa, ca) = math::sin_cos(self.angles.x);
         let (sb, cb) = math::sin_cos(self.angles.y);
         let (sc, cc) = math::sin_cos(self.angles.z);

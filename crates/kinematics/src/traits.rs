@@ -51,9 +51,13 @@ pub trait Kinematics {
 /// Three cross products per arm instead of the 20 matrix products of differentiating the
 /// factors (callgrind: path derivatives were 14 % of the planner's instructions on dense CAM).
 pub(crate) fn angular_rates(ang: &Vec3, d1: &Vec3, d2: &Vec3) -> (Mat3, Vec3, Vec3) {
-    let rx = elementary(0, ang[0]);
-    let rxy = rx * elementary(1, ang[1]);
-    let r = rxy * elementary(2, ang[2]);
+    let (rx, rxy, r) = if *ang == Vec3::zeros() {
+        (Mat3::identity(), Mat3::identity(), Mat3::identity())
+    } else {
+        let rx = elementary(0, ang[0]);
+        let rxy = rx * elementary(1, ang[1]);
+        (rx, rxy, rxy * elementary(2, ang[2]))
+    };
     let ex = Vec3::x();
     let ey: Vec3 = rx.column(1).into_owned();
     let ez: Vec3 = rxy.column(2).into_owned();

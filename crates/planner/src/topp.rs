@@ -8,7 +8,8 @@
 //! rows of both ends are imposed (the end with x_i+1 = x_i + 2Δ·u).
 //!
 //! With box constraints each step's 2-variable LP is solved without an LP solver
-//! (notes-planning.md §3.3): for fixed x the feasible u form [max lower lines, min upper lines];
+//! (notes-planning.md §3.3): each row is kept solved for u (u ∈ m·x ± w); for fixed x the
+//! feasible u form [max lower lines, min upper lines];
 //! g(x) = u_hi(x) − u_lo(x) is concave and piecewise linear, and K_i's upper end is its largest
 //! root in [0, x_max], found by Newton steps from x_max on the active pieces (monotone, finite).
 //! (0, 0) is always feasible, so K_i's lower end is 0. The forward pass reuses the rows the
@@ -95,16 +96,17 @@ impl Variant {
     }
 }
 
-/// One-sided constraint α·u + β·x ≤ γ.
+/// A two-sided row |α·u + β·x| ≤ γ solved for u: u ∈ m·x ± w with m = −β/α, w = γ/|α|
+/// (rows with α = 0 are x caps). Solving once when the row is built spares u_range a
+/// division per row and bound (it is evaluated several times per interval).
 #[derive(Debug, Clone, Copy)]
-struct Half {
-    al: f64,
-    be: f64,
-    ga: f64,
+struct Row {
+    m: f64,
+    w: f64,
 }
 
-/// The constraint set of interval i in (u, x_i), written into `buf`; returns the x-only
-/// upper bound from rows with α = 0.
+/// The rows of interval i in (u, x_i), written into `buf`; returns the x-only upper bound
+/// from rows with α = 0.
 #[allow(clippy::too_many_arguments)]
 fn interval(
     p: &GridPoint,
@@ -113,80 +115,73 @@ fn interval(
     first: usize,
     cp: f64,
     cq: f64,
-    buf: &mut Vec<Half>,
-) {
+    buf: &mut Vec<Row>,
+) -> f64 {
     buf.clear();
+    let mut xcap = f64::INFINITY;
+    let mut row = |al: f64, be: f64, ga: f64| {
+        if al.abs() > 1e-300 {
+            buf.push(Row {
+                m: -be / al,
+                w: ga / al.abs(),
+            });
+        } else if be != 0.0 {
+            xcap = xcap.min(ga / be.abs());
+        }
+    };
     for k in first..ROWS {
         if p.a[k] == 0.0 && p.b[k] == 0.0 && q.a[k] == 0.0 && q.b[k] == 0.0 {
             continue; // e.g. the angle rows of a move without rotation
         }
-        // At s_i: a·u + b·x.
-        let (al, be) = (p.a[k], p.b[k]);
-        buf.push(Half { al, be, ga: cp });
-        buf.push(Half {
-            al: -al,
-            be: -be,
-            ga: cp,
-        });
-        // At s_i+1: a′·u + b′·(x + 2Δu).
-        let (al, be) = (q.a[k] + 2.0 * delta * q.b[k], q.b[k]);
-        buf.push(Half { al, be, ga: cq });
-        buf.push(Half {
-            al: -al,
-            be: -be,
-            ga: cq,
-        });
+        // At s_i: a·u + b·x; at s_i+1: a′·u + b′·(x + 2Δu).
+        row(p.a[k], p.b[k], cp);
+        row(q.a[k] + 2.0 * delta * q.b[k], q.b[k], cq);
     }
+    xcap
 }
 
-/// u range at x: (lower, upper, index of active lower, index of active upper).
+/// u range at x from the rows and, with `next` = (2Δ, K_i+1.hi), from 0 ≤ x + 2Δu ≤ K_i+1.hi:
+/// (lower, upper, slope of the active lower, slope of the active upper).
 #[inline]
-fn u_range(h: &[Half], x: f64) -> (f64, f64, usize, usize, f64) {
+fn u_range(rows: &[Row], x: f64, next: Option<(f64, f64)>) -> (f64, f64, f64, f64) {
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    let (mut il, mut ih) = (usize::MAX, usize::MAX);
-    let mut xcap = f64::INFINITY;
-    for (i, c) in h.iter().enumerate() {
-        if c.al > 1e-300 {
-            let u = (c.ga - c.be * x) / c.al;
-            if u < hi {
-                hi = u;
-                ih = i;
-            }
-        } else if c.al < -1e-300 {
-            let u = (c.ga - c.be * x) / c.al;
-            if u > lo {
-                lo = u;
-                il = i;
-            }
-        } else if c.be > 0.0 {
-            xcap = xcap.min(c.ga / c.be);
+    let (mut sl, mut sh) = (0.0, 0.0);
+    for r in rows {
+        let c = r.m * x;
+        if c + r.w < hi {
+            hi = c + r.w;
+            sh = r.m;
+        }
+        if c - r.w > lo {
+            lo = c - r.w;
+            sl = r.m;
         }
     }
-    (lo, hi, il, ih, xcap)
+    if let Some((d2, h1)) = next {
+        let m = -1.0 / d2;
+        if (h1 - x) / d2 < hi {
+            hi = (h1 - x) / d2;
+            sh = m;
+        }
+        if -x / d2 > lo {
+            lo = -x / d2;
+            sl = m;
+        }
+    }
+    (lo, hi, sl, sh)
 }
 
-/// Largest x ∈ [0, x_max] with a feasible u (the upper end of K_i).
-fn max_x(h: &[Half], x_max: f64) -> f64 {
-    let (_, _, _, _, xcap) = u_range(h, 0.0);
+/// Largest x ∈ [0, min(x_max, xcap)] with a feasible u (the upper end of K_i).
+fn max_x(rows: &[Row], xcap: f64, next: (f64, f64), x_max: f64) -> f64 {
     let mut x = x_max.min(xcap).max(0.0);
     for _ in 0..64 {
-        let (lo, hi, il, ih, _) = u_range(h, x);
+        let (lo, hi, sl, sh) = u_range(rows, x, Some(next));
         let g = hi - lo;
         if g >= -1e-12 * (1.0 + hi.abs().max(lo.abs())) {
             return x;
         }
         // g ≤ the linear piece through the active pair, whose root bounds K's end from above.
-        let slope_hi = if ih == usize::MAX {
-            0.0
-        } else {
-            -h[ih].be / h[ih].al
-        };
-        let slope_lo = if il == usize::MAX {
-            0.0
-        } else {
-            -h[il].be / h[il].al
-        };
-        let slope = slope_hi - slope_lo;
+        let slope = sh - sl;
         if slope >= 0.0 {
             return 0.0;
         }
@@ -202,10 +197,10 @@ fn max_x(h: &[Half], x_max: f64) -> f64 {
 /// Reusable buffers of the passes.
 #[derive(Debug, Default)]
 pub(crate) struct Topp {
-    half: Vec<Half>,
+    half: Vec<Row>,
     /// The rows of each interval as the backward pass built them (`span[i]` into `rows`),
     /// reused by the forward pass: building them was a third of a solve.
-    rows: Vec<Half>,
+    rows: Vec<Row>,
     span: Vec<(u32, u32)>,
     /// Upper ends of the controllable sets.
     pub hi: Vec<f64>,
@@ -245,7 +240,7 @@ impl Topp {
                 };
                 continue;
             }
-            interval(
+            let xcap = interval(
                 p,
                 q,
                 delta,
@@ -257,19 +252,8 @@ impl Topp {
             let start = self.rows.len() as u32;
             self.rows.extend_from_slice(&self.half);
             self.span[i] = (start, self.rows.len() as u32);
-            let h1 = self.hi[i + 1];
-            // 0 ≤ x + 2Δu ≤ K_{i+1}.hi
-            self.half.push(Half {
-                al: 2.0 * delta,
-                be: 1.0,
-                ga: h1,
-            });
-            self.half.push(Half {
-                al: -2.0 * delta,
-                be: -1.0,
-                ga: 0.0,
-            });
-            self.hi[i] = max_x(&self.half, xm);
+            // With 0 ≤ x + 2Δu ≤ K_{i+1}.hi.
+            self.hi[i] = max_x(&self.half, xcap, (2.0 * delta, self.hi[i + 1]), xm);
         }
         // Forward pass: the largest u keeping x_{i+1} controllable.
         // x_0 is where the committed motion stands: never clamped (a jump of ṡ in the raw
@@ -286,7 +270,7 @@ impl Topp {
                 continue;
             }
             let (a, b) = self.span[i];
-            let rows: &[Half] = if a == b {
+            let rows: &[Row] = if a == b {
                 // Not built by the backward pass (x_max = 0 there).
                 interval(
                     p,
@@ -303,7 +287,7 @@ impl Topp {
             };
             let h1 = self.hi[i + 1];
             // The rows, then 0 ≤ x + 2Δu ≤ K_{i+1}.hi in closed form.
-            let (lo_r, hi_r, _, _, _) = u_range(rows, xi);
+            let (lo_r, hi_r, _, _) = u_range(rows, xi, None);
             let lo = lo_r.max(-xi / (2.0 * delta));
             let hi = hi_r.min((h1 - xi) / (2.0 * delta));
             let xn = if hi >= lo {
