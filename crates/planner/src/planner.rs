@@ -188,6 +188,7 @@ impl Prev {
         let c2 = (dq * 3.0 / dt - self.qd * 2.0 - k.qd) / dt;
         let c3 = (self.qd + k.qd - dq * 2.0 / dt) / (dt * dt);
         let mut worst: f64 = 0.0;
+        let inv_h3 = 1.0 / (h * h * h);
         loop {
             let t = self.next_sample as f64 * h;
             if t > k.t {
@@ -199,7 +200,7 @@ impl Prev {
             if self.sampled == 3 {
                 let d3 = q - self.samples[2] * 3.0 + self.samples[1] * 3.0 - self.samples[0];
                 for j in 0..6 {
-                    worst = worst.max(d3[j].abs() / (h * h * h) / jerk[j]);
+                    worst = worst.max(d3[j].abs() * (inv_h3 / jerk[j]));
                 }
             }
             self.samples = [self.samples[1], self.samples[2], q];
@@ -209,12 +210,41 @@ impl Prev {
     }
 }
 
+/// Reciprocals of the limits times their margins, for the checks of every knot (a division
+/// per limit per knot was a tenth of the knot's time).
+#[derive(Debug, Clone, Copy)]
+struct Inverse {
+    joint_velocity: [f64; 6],
+    joint_accel: [f64; 6],
+    joint_jerk: [f64; 6],
+    angular_velocity: f64,
+    cart_accel: f64,
+    angular_accel: f64,
+    cart_jerk: f64,
+}
+
+impl Inverse {
+    fn new(l: &Limits, c: &Config) -> Inverse {
+        let (mv, ma, mj) = (c.velocity_margin, c.accel_margin, c.jerk_margin);
+        Inverse {
+            joint_velocity: l.joint_velocity.map(|x| 1.0 / (x * mv)),
+            joint_accel: l.joint_accel.map(|x| 1.0 / (x * ma)),
+            joint_jerk: l.joint_jerk.map(|x| 1.0 / (x * mj)),
+            angular_velocity: 1.0 / (l.angular_velocity * mv),
+            cart_accel: 1.0 / (l.cart_accel * ma),
+            angular_accel: 1.0 / (l.angular_accel * ma),
+            cart_jerk: 1.0 / (l.cart_jerk * mj),
+        }
+    }
+}
+
 /// The streaming planner.
 pub struct Planner<'k> {
     kin: &'k dyn Kinematics,
     tool: Tool,
     lim: Limits,
     cfg: Config,
+    inv: Inverse,
     path: PathBuilder,
     segs: VecDeque<Segment>,
     /// History (points the filtered motion has not passed yet) then the window from `w0`.
@@ -253,6 +283,7 @@ impl<'k> Planner<'k> {
             tool,
             lim,
             cfg,
+            inv: Inverse::new(&lim, &cfg),
             path: PathBuilder::new(
                 &start,
                 lim.max_feed,
@@ -395,7 +426,7 @@ impl<'k> Planner<'k> {
             // Geometric jerk p‴·ṡ³ ≤ share·J (the filter bounds the p′·s⃛ term).
             let p3 = jet.d3[k].abs();
             if p3 > 0.0 {
-                x_jerk = x_jerk.min((GEOMETRIC_JERK_SHARE * l.cart_jerk / p3).powf(2.0 / 3.0));
+                x_jerk = x_jerk.min((GEOMETRIC_JERK_SHARE * l.cart_jerk / p3).cbrt().powi(2));
             }
         }
         let p1 = match seg.shape {
@@ -582,7 +613,8 @@ impl<'k> Planner<'k> {
                         if q3 > 0.0 {
                             cap = cap.min(
                                 (GEOMETRIC_JERK_SHARE * self.lim.joint_jerk[j] / q3)
-                                    .powf(2.0 / 3.0),
+                                    .cbrt()
+                                    .powi(2),
                             );
                         }
                     }
@@ -974,33 +1006,30 @@ impl<'k> Planner<'k> {
         let wd = w1 * v;
         let wdd = w1 * a + w2 * (v * v);
         let feed = p1.norm() * v;
-        let l = &self.lim;
-        let (mv, ma, mj) = (
-            self.cfg.velocity_margin,
-            self.cfg.accel_margin,
-            self.cfg.jerk_margin,
-        );
+        let inv = &self.inv;
+        let mv = self.cfg.velocity_margin;
         let mut r: f64 = feed / seg.feed / mv;
         if seg.ang_feed.is_finite() {
             r = r.max(wd.norm() / seg.ang_feed / mv);
         }
         for k in 0..3 {
-            r = r.max(wd[k].abs() / l.angular_velocity / mv);
-            r = r.max(pdd[k].abs() / l.cart_accel / ma);
-            r = r.max(wdd[k].abs() / l.angular_accel / ma);
+            r = r.max(wd[k].abs() * inv.angular_velocity);
+            r = r.max(pdd[k].abs() * inv.cart_accel);
+            r = r.max(wdd[k].abs() * inv.angular_accel);
         }
         for j in 0..6 {
-            r = r.max(qd[j].abs() / l.joint_velocity[j] / mv);
-            r = r.max(qdd[j].abs() / l.joint_accel[j] / ma);
+            r = r.max(qd[j].abs() * inv.joint_velocity[j]);
+            r = r.max(qdd[j].abs() * inv.joint_accel[j]);
         }
         if let Some(p) = &self.prev {
             let dt = t - p.t;
             if dt > 0.0 {
+                let idt = 1.0 / dt;
                 for j in 0..6 {
-                    r = r.max((qdd[j] - p.qdd[j]).abs() / dt / l.joint_jerk[j] / mj);
+                    r = r.max((qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
                 }
                 for k in 0..3 {
-                    r = r.max((pdd[k] - p.pdd[k]).abs() / dt / l.cart_jerk / mj);
+                    r = r.max((pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
                 }
             }
         }
