@@ -50,6 +50,11 @@ pub(crate) struct Chord {
 pub(crate) struct Piece {
     pub len: f64,
     pub c: [V6; 4],
+    /// An upper bound of |C′| (position) on the piece, ≥ 1 and rounded up to 2⁻¹⁰: exactly 1
+    /// inside a run (its hodograph points are chords of the polyline over arc h or 2h), so
+    /// the feed cap is constant there instead of following |C′|'s 10⁻⁵ wobble, which the
+    /// jerk filter overshot; up to 1 + turn on the end pieces, where d₂ is off the polyline.
+    pub speed: f64,
     pub chords: (usize, usize),
     pub along: usize,
 }
@@ -61,8 +66,6 @@ pub(crate) struct Fitted {
     pub head: f64,
     pub tail: f64,
     pub pieces: Vec<Piece>,
-    /// An upper bound of |C′| (position) on every piece.
-    pub speed: f64,
 }
 
 /// Why a run cannot be fitted as one spline: split it at this vertex (1 ≤ v ≤ m − 1).
@@ -164,7 +167,6 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         spinning.push(spinning[spinning.len() - 1] + usize::from(spins));
     }
     let mut pieces = Vec::with_capacity(n);
-    let mut speed: f64 = 1.0;
     for k in 0..n {
         let cp: [V6; 4] = core::array::from_fn(|i| d[k + i]);
         let bz = if (2..=n - 3).contains(&k) {
@@ -192,7 +194,8 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         let pos = |v: V6| v.fixed_rows::<3>(0).into_owned();
         let hd =
             [pos(bz[1] - bz[0]), pos(bz[2] - bz[1]), pos(bz[3] - bz[2])].map(|v| v * (3.0 / h));
-        speed = speed.max(hd.iter().map(|v| v.norm()).fold(0.0, f64::max));
+        let fastest = hd.iter().map(|v| v.norm()).fold(1.0, f64::max);
+        let speed = (fastest * 1024.0).ceil() / 1024.0;
         let axis = hd[1].normalize();
         let slowest = hd
             .iter()
@@ -201,7 +204,7 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         // The piece lies within about ±1.5h of its middle along the polyline: between the
         // arc positions of its first and last control points.
         let mid = s0 + (k as f64 + 0.5) * h;
-        let chords_near = (poly.chord(mid - 1.5 * h), poly.chord(mid + 1.5 * h));
+        let chords_near = (poly.chord(mid - 2.0 * h), poly.chord(mid + 2.0 * h));
         // Control points d₃ … dₙ₋₁ lie on the polyline (arc s0 + (i − 1)h): a piece of four
         // of them lies in their convex hull, within L·Θ/4 of the polyline stretch of length
         // L = 3h and total turn Θ they span (the sagitta bound of a polyline): no sampling.
@@ -229,6 +232,7 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         pieces.push(Piece {
             len: h,
             c,
+            speed,
             chords: chords_near,
             along: poly.chord(mid),
         });
@@ -237,7 +241,6 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
         head: s0,
         tail: chords[m - 1].len,
         pieces,
-        speed,
     })
 }
 

@@ -51,9 +51,7 @@ pub(crate) enum Shape {
     /// Quartic Bézier with control points `p`, t = σ·inv_len.
     Bezier { p: [V6; 5], inv_len: f64 },
     /// χ(σ) = c₀ + c₁σ + c₂σ² + c₃σ³: one piece of a fitted cubic B-spline (`fit.rs`), and
-    /// an upper bound of its TCP speed |p′| over its whole run (≈ 1; the feed cap uses it, so
-    /// the cap is constant along the run instead of following |p′|'s 10⁻⁵ wobble, which the
-    /// jerk filter overshot).
+    /// an upper bound of its TCP speed |p′| (`fit::Piece::speed`), which its feed cap uses.
     Cubic { c: [V6; 4], speed: f64 },
 }
 

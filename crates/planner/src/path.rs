@@ -549,7 +549,7 @@ impl PathBuilder {
                 for piece in &f.pieces {
                     let shape = Shape::Cubic {
                         c: piece.c,
-                        speed: f.speed,
+                        speed: piece.speed,
                     };
                     self.corner(Prim {
                         shape,

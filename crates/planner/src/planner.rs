@@ -57,6 +57,11 @@ const BLEND_INTERVALS: usize = 4;
 /// its error grows with the interval: a whole `grid_step` (1.2 mm of 0.4 mm pieces) left
 /// sampled joint jerks of 1.15× the limit to repair on dense CAM, 0.7 four, 0.5 none.
 const SPLINE_GRID: f64 = 0.5;
+/// …and only while the tangent turns less than this (rad) since the previous grid point.
+/// Dense CAM of a 70 mm radius turns 0.011 rad per 0.8 mm; without the limit a program of
+/// 0.03 mm chords round 0.3 mm corners ran 16 % slower (the rows and the geometric-jerk
+/// estimate saw the corner only at its ends; the knot checks then repaired it).
+const SPLINE_GRID_TURN: f64 = 0.02;
 
 /// σ of the grid points of a segment after its start: `n` equal intervals, the first and last
 /// halved repeatedly down to `FINE_STEP` (lines and arcs; blends are already fine).
@@ -515,6 +520,14 @@ impl<'k> Planner<'k> {
                 .out
                 .front()
                 .is_some_and(|g| g.kind == SegmentKind::Spline)
+            && {
+                // Only where the path hardly turns: the grid must resolve the curvature
+                // (a 0.3 mm corner radius of 0.03 mm chords turned 100° between two points).
+                let t0 = self.segment_at(last.s).eval(last.s).d1;
+                let t1 = seg.eval(seg.s1()).d1;
+                let (t0, t1) = (t0.fixed_rows::<3>(0), t1.fixed_rows::<3>(0));
+                t0.normalize().dot(&t1.normalize()) >= SPLINE_GRID_TURN.cos()
+            }
         {
             return Ok(());
         }

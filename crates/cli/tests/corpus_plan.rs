@@ -1,0 +1,104 @@
+//! The planner on real CAM programs of the shared corpus (`../shared/corpus`, read at test
+//! time, never copied): each is planned by `hexaglide plan --json`, which verifies the output
+//! at the servo period (FK of every sample), and must hold every limit and stay within its
+//! `G64` tolerance. A floor under each efficiency guards the measured figures against
+//! regressions. Skips with a notice where the corpus is absent; under CI that is a failure.
+//! `cargo test -p cli --test corpus_plan -- --nocapture` prints the figures.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{hexaglide, num, tmp};
+
+/// (program, path tolerance in mm — `G64 P` (+ Q) or the machine's default 0.01 —,
+/// efficiency floor a little under what was measured).
+const PROGRAMS: &[(&str, f64, f64)] = &[
+    ("cncjs/jsdc.gcode", 0.01, 0.70),
+    ("bcnc/sample.gcode", 0.01, 0.63),
+    ("camotics/examples/scorpion/scorpion.nc", 0.01, 0.70),
+    ("camotics/examples/locket/engrave.ngc", 0.01, 0.30),
+    ("pygcode/linuxcnc/Heart.tap", 0.01, 0.80),
+    ("gcode-rs/_dxf2gcode_join.ngc", 0.01, 0.88),
+    ("led_floor/6mm/1024_block_14bit.nc", 0.01, 0.83),
+    ("freecad/PathTests/test_linuxcnc_metric_ref.ngc", 0.01, 0.88),
+    // G64 P0.1 Q0.01 (mm): merged CAM points, then blended or fitted.
+    ("linuxcnc-tp-nc_files/performance/LHchips4.ngc", 0.11, 0.25),
+];
+
+fn corpus() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/corpus");
+    if dir.join("MANIFEST.tsv").is_file() {
+        return Some(dir);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("corpus not found at {} (required under CI)", dir.display());
+    }
+    eprintln!("notice: corpus not found at {}; skipping", dir.display());
+    None
+}
+
+#[test]
+fn corpus_cam_programs_hold_every_limit_within_their_tolerance() {
+    let Some(dir) = corpus() else {
+        return;
+    };
+    let mut failures = Vec::new();
+    for &(name, tol, floor) in PROGRAMS {
+        // Corpus programs often end without M2; the preflight requires a program end.
+        let text = std::fs::read_to_string(dir.join(name)).expect("corpus program readable");
+        let file = tmp(&name.replace('/', "_"));
+        std::fs::write(&file, format!("{text}\nM2\n")).unwrap();
+        let out = hexaglide(&["plan", file.to_str().unwrap(), "--json"]);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{name}: {stdout}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json = stdout.lines().last().unwrap_or("");
+        let v: serde_json::Value = serde_json::from_str(json).expect("one JSON object");
+        let eff = num(&v, "efficiency");
+        eprintln!(
+            "{name}: {:.1} s, bound {:.1} s, efficiency {eff:.3}, deviation {:.4} mm, v {:.3} a {:.3} j {:.3}, {:.0} blocks in {:.2} s",
+            num(&v, "duration_s"),
+            num(&v, "bound_s"),
+            num(&v, "max_path_deviation_mm"),
+            num(&v, "max_joint_velocity_ratio"),
+            num(&v, "max_joint_accel_ratio"),
+            num(&v, "max_joint_jerk_ratio"),
+            num(&v, "blocks"),
+            num(&v, "planning_s"),
+        );
+        let checks = [
+            ("fk failures", num(&v, "fk_failures"), 0.0),
+            ("feed", num(&v, "max_feed_ratio"), 1.0 + 1e-6),
+            (
+                "joint velocity",
+                num(&v, "max_joint_velocity_ratio"),
+                1.0 + 1e-6,
+            ),
+            (
+                "joint acceleration",
+                num(&v, "max_joint_accel_ratio"),
+                1.0 + 1e-6,
+            ),
+            (
+                "cartesian acceleration",
+                num(&v, "max_cart_accel_ratio"),
+                1.0 + 1e-6,
+            ),
+            ("joint jerk", num(&v, "max_joint_jerk_ratio"), 1.01),
+            ("path deviation", num(&v, "max_path_deviation_mm"), tol),
+        ];
+        for (what, got, limit) in checks {
+            if got > limit {
+                failures.push(format!("{name}: {what} {got} > {limit}"));
+            }
+        }
+        if eff < floor {
+            failures.push(format!("{name}: efficiency {eff:.3} < {floor}"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
