@@ -532,13 +532,15 @@ impl<'k> Planner<'k> {
             return Ok(());
         }
 
-        let n = ((seg.len / self.cfg.grid_step).ceil() as usize).max(
-            if seg.kind == SegmentKind::Spline {
-                1
-            } else {
-                2
-            },
-        );
+        // Two intervals per segment; one on a spline piece that hardly turns (two on 0.4 mm
+        // pieces of dense CAM doubled its grid; one on every piece left a CAM program with
+        // 1 mm pieces round its curves 5 % slower).
+        let gentle = seg.kind == SegmentKind::Spline && {
+            let (a, b) = (seg.eval(seg.s0).d1, seg.eval(seg.s1()).d1);
+            let (a, b) = (a.fixed_rows::<3>(0), b.fixed_rows::<3>(0));
+            a.normalize().dot(&b.normalize()) >= SPLINE_GRID_TURN.cos()
+        };
+        let n = ((seg.len / self.cfg.grid_step).ceil() as usize).max(if gentle { 1 } else { 2 });
         let n = if seg.kind == SegmentKind::Blend {
             // A sharp corner is a deep dip of the envelope: twice the points.
             let (a, b) = (seg.eval(seg.s0).d1, seg.eval(seg.s1()).d1);
@@ -908,7 +910,7 @@ impl<'k> Planner<'k> {
             let st = self.raw.filtered(t);
             let x = st.v * st.v;
             let cap = g.x_cart.min(g.x_joint) * mv * mv;
-            let mut r = if cap > 0.0 {
+            let rv = if cap > 0.0 {
                 (x / cap).sqrt()
             } else if x > 0.0 {
                 f64::INFINITY
@@ -917,13 +919,19 @@ impl<'k> Planner<'k> {
             };
             // The point's own speed limit: its caps and the rows at s̈ = 0.
             let mut mvc = cap;
+            let mut ra: f64 = 0.0;
             for k in 0..crate::topp::ROWS {
-                r = r.max((g.a[k] * st.a + g.b[k] * x).abs() / ma);
+                ra = ra.max((g.a[k] * st.a + g.b[k] * x).abs() / ma);
                 if g.b[k] != 0.0 {
                     mvc = mvc.min(ma / g.b[k].abs());
                 }
             }
-            if r > 1.0 + 1e-7 {
+            let r = rv.max(ra);
+            // A speed cap is checked to 10⁻⁵ of the margin-scaled cap: the filter overshoots
+            // a held dip by up to ~10⁻⁶ where the grid resolves the hold's edge coarsely (a
+            // spline's end pieces, 0.8 mm apart), far inside the velocity margin (10⁻³), and
+            // each such repair cost a 5 % slowdown over ±0.7·ṡ·T.
+            if rv > 1.0 + 1e-5 || ra > 1.0 + 1e-7 {
                 bad.push(Bad {
                     t,
                     ratio: r,
