@@ -37,7 +37,7 @@ const TANGENT: f64 = 1e-6;
 
 /// Longest run of lines fitted as one spline (bounds the work and the latency of a fit; a
 /// run cut here is blended at the cut like any corner).
-const MAX_FIT: usize = 256;
+const MAX_FIT: usize = 1024;
 /// Fewest lines fitted: the first and the last stay lines, the spline runs between them.
 const MIN_FIT: usize = 4;
 /// Largest turn (rad) between two lines of a fitted run: sharper is a corner of the part,
@@ -78,6 +78,10 @@ pub(crate) struct Segment {
     pub moves: (u64, u64),
     /// Whether this is a rapid.
     pub rapid: bool,
+    /// A fitted spline piece far enough from its run's ends that the grid may pass it
+    /// without a point (`planner.rs`; near the ends the profile switches between
+    /// accelerating and braking, and a coarse grid delays the switch).
+    pub coarse: bool,
 }
 
 impl Segment {
@@ -103,6 +107,7 @@ struct Prim {
     line: u32,
     moves: (u64, u64),
     dwell: Option<f64>,
+    coarse: bool,
 }
 
 impl Prim {
@@ -278,6 +283,7 @@ fn resolve(m: &Move, start: &V6, idx: u64, max_feed: f64) -> Result<Prim, PlanEr
         line,
         moves: (idx, idx),
         dwell: None,
+        coarse: false,
     })
 }
 
@@ -314,6 +320,8 @@ pub(crate) struct PathBuilder {
     chords: Vec<Prim>,
     /// Longest line (mm) that may join a fitted run; 0 switches fitting off.
     fit_max_chord: f64,
+    /// Cartesian acceleration limit (mm/s²), for the braking distance near a run's ends.
+    cart_accel: f64,
     /// The move whose end corner is not decided yet, and how much of its start a blend took.
     pending: Option<(Prim, f64)>,
     /// Global s of the next emitted segment.
@@ -328,6 +336,7 @@ impl PathBuilder {
         default_tolerance: f64,
         orientation_tolerance: f64,
         fit_max_chord: f64,
+        cart_accel: f64,
     ) -> PathBuilder {
         PathBuilder {
             max_feed,
@@ -335,6 +344,7 @@ impl PathBuilder {
             orientation_tolerance,
             chords: Vec::new(),
             fit_max_chord,
+            cart_accel,
             cur: vec6(start),
             next_idx: 0,
             run: Vec::new(),
@@ -546,7 +556,14 @@ impl PathBuilder {
                 head.end = chords[0].a + chords[0].d * f.head;
                 self.corner(head);
                 let m = run.len();
+                // Braking distance at the run's feed (twice v²/2A): pieces closer to an end
+                // keep their grid points.
+                let near = first.feed * first.feed / self.cart_accel;
+                let total = f.pieces.iter().map(|p| p.len).sum::<f64>();
+                let mut at = 0.0;
                 for piece in &f.pieces {
+                    let coarse = at >= near && total - at - piece.len >= near;
+                    at += piece.len;
                     let shape = Shape::Cubic {
                         c: piece.c,
                         speed: piece.speed,
@@ -557,6 +574,7 @@ impl PathBuilder {
                         len: piece.len,
                         end: shape.eval(piece.len).x,
                         moves: (run[piece.chords.0].moves.0, run[piece.chords.1].moves.1),
+                        coarse,
                         ..run[piece.along]
                     });
                 }
@@ -653,6 +671,7 @@ impl PathBuilder {
             line: next.line,
             moves: (prev.moves.0, next.moves.1), // a blend may reach back over a whole merged run
             dwell: None,
+            coarse: false,
         };
         self.emit(&blend, 0.0, blend.len, None);
         self.pending = Some((next, d));
@@ -685,6 +704,7 @@ impl PathBuilder {
                         self.next_idx.saturating_sub(1),
                     ),
                     rapid: false,
+                    coarse: false,
                 });
             }
         }
@@ -715,6 +735,7 @@ impl PathBuilder {
             line: p.line,
             moves: p.moves,
             rapid: p.rapid,
+            coarse: p.coarse,
         });
         self.s += len;
     }

@@ -20,6 +20,7 @@
 //! servo-period jerk check of the output included).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
+use std::cell::Cell;
 use std::collections::VecDeque;
 
 use kinematics::{IkError, Joints, Kinematics, Pose, Tool, Vec3, Violation};
@@ -84,6 +85,31 @@ fn grid_positions(len: f64, n: usize, kind: SegmentKind) -> Vec<f64> {
     }
     out.push(len);
     out
+}
+
+/// The number of items whose key is ≤ s (a partition point) in a list sorted by `key`,
+/// trying the last answer and the next two first: the knots of a window ask in increasing s
+/// (the binary search over a window's segments was 6 % of planning a CAM raster program).
+/// A stale hint (the list was drained from the front) only costs the binary search.
+fn hinted(hint: &Cell<usize>, n: usize, key: impl Fn(usize) -> f64, s: f64) -> usize {
+    let h = hint.get();
+    for i in h..(h + 3).min(n + 1) {
+        if (i == 0 || key(i - 1) <= s) && (i == n || key(i) > s) {
+            hint.set(i);
+            return i;
+        }
+    }
+    let (mut lo, mut hi) = (0, n);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if key(mid) <= s {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    hint.set(lo);
+    lo
 }
 
 /// Figures of one run, accumulated while streaming.
@@ -268,6 +294,8 @@ pub struct Planner<'k> {
     out: VecDeque<Knot>,
     finished: bool,
     last_check: f64,
+    /// Lookup hints of `segment_at` and `joint_derivatives`.
+    hints: [Cell<usize>; 2],
     stats: Stats,
 }
 
@@ -295,6 +323,7 @@ impl<'k> Planner<'k> {
                 lim.default_tolerance,
                 cfg.orientation_tolerance,
                 cfg.fit_max_chord,
+                lim.cart_accel,
             ),
             segs: VecDeque::new(),
             grid: Vec::new(),
@@ -312,6 +341,7 @@ impl<'k> Planner<'k> {
             out: VecDeque::new(),
             finished: false,
             last_check: f64::NEG_INFINITY,
+            hints: [Cell::new(0), Cell::new(0)],
             stats: Stats::default(),
         })
     }
@@ -510,7 +540,7 @@ impl<'k> Planner<'k> {
         self.segs.push_back(seg);
         // A fitted spline is C² across its pieces: its grid need not stop at every piece (a
         // CAM chord of 0.4 mm), only about every `SPLINE_GRID·grid_step` and at its end.
-        if seg.kind == SegmentKind::Spline
+        if seg.coarse
             && seg.stop.is_none()
             && let Some(last) = self.grid.last()
             && !last.stop
@@ -957,8 +987,9 @@ impl<'k> Planner<'k> {
     }
 
     fn segment_at(&self, s: f64) -> &Segment {
-        let i = self.segs.partition_point(|g| g.s0 <= s).saturating_sub(1);
-        &self.segs[i.min(self.segs.len() - 1)]
+        let segs = &self.segs;
+        let i = hinted(&self.hints[0], segs.len(), |i| segs[i].s0, s);
+        &segs[i.saturating_sub(1).min(segs.len() - 1)]
     }
 
     /// q′ and q″ at s, from the exact values at the grid points around it: q′ by the cubic
@@ -970,7 +1001,8 @@ impl<'k> Planner<'k> {
     /// curvature step) or s is outside the grid: the caller evaluates the IK's derivatives.
     fn joint_derivatives(&self, s: f64) -> Option<(Joints, Joints)> {
         let n = self.grid.len();
-        let i = self.grid.partition_point(|p| p.s <= s);
+        let grid = &self.grid;
+        let i = hinted(&self.hints[1], n, |i| grid[i].s, s);
         if i == 0 || i >= n {
             return None;
         }
