@@ -480,7 +480,7 @@ mod tests {
         let mut pts: Vec<V6> = (0..=4)
             .map(|i| V6::new(i as f64 * 0.5, 0.0, -560.0, 0.0, 0.0, 0.0))
             .collect();
-        let (s, c) = 40f64.to_radians().sin_cos();
+        let (s, c) = kinematics::units::rad(40.0).sin_cos();
         for i in 1..=4 {
             pts.push(V6::new(
                 2.0 + c * 0.5 * i as f64,

@@ -3,13 +3,18 @@
 //! profile inside that envelope, streamed through a bounded look-ahead window.
 //!
 //! # Method
-//! 1. **Path** (`path.rs`, `geom.rs`): lines, arcs and helices of the TCP with A/B/C
-//!    interpolated linearly along them; `G64 Q` merges near-collinear lines; line–line corners
-//!    get a G2 quartic Bézier in all six coordinates, sized by `G64 P` and using at most half of
-//!    either line; `G61`, non-tangent corners at rapids and next to arcs stop exactly;
-//!    tangent joins (collinear G1/G0 raster rows included) never stop.
+//! 1. **Path** (`path.rs`, `geom.rs`, `fit.rs`): lines, arcs and helices of the TCP with A/B/C
+//!    interpolated linearly along them; `G64 Q` merges near-collinear lines; a run of short
+//!    lines (CAM chords ≤ `fit_max_chord`, turns ≤ 0.5 rad, one feed) becomes one
+//!    curvature-continuous cubic B-spline within `G64 P` (control points on the polyline
+//!    resampled at equal arc length, clamped G2 onto its first and last line, every piece
+//!    checked against the chords; where a piece strays the run is split at the vertex);
+//!    remaining line–line corners get a G2 quartic Bézier in all six coordinates, sized by
+//!    `G64 P` and using at most half of either line; `G61`, non-tangent corners at rapids and
+//!    next to arcs stop exactly; tangent joins (collinear G1/G0 raster rows included) never
+//!    stop.
 //! 2. **Envelope** (`topp.rs`): on a grid of the path parameter s (≤ `grid_step`, finer on
-//!    blends), every limit becomes linear in (s̈, ṡ²) through the exact path derivatives
+//!    blends, 0.5–1 `grid_step` along a spline that hardly turns), every limit becomes linear in (s̈, ṡ²) through the exact path derivatives
 //!    (`Kinematics::path_derivatives`: q′ = ∂q/∂χ·χ′, q″ = ∂q/∂χ·χ″ + χ′ᵀ∂²q/∂χ²χ′):
 //!    |q_j′|·ṡ ≤ V_j, |q_j′·s̈ + q_j″·ṡ²| ≤ A_j for each joint, the feed |p′|·ṡ ≤ F, per-axis
 //!    TCP acceleration, angular rate and acceleration. A backward pass computes the controllable
@@ -39,19 +44,22 @@
 //!    limits, no jerk — no jerk-limited plan can beat it) and the Cartesian-only plan, derated
 //!    by the one global factor that makes it respect every joint limit.
 //!
-//! # Known limits (measured by `tests/programs.rs` and `examples/throughput.rs`)
+//! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
+//! programs of `cli/tests/corpus_plan.rs`)
 //! - Arcs are not blended: a non-tangent corner next to an arc stops, and a tangent line–arc or
 //!   arc–arc join is taken at the speed where the step of q″·ṡ² is ≤ J × servo period. Programs
 //!   of many short arcs (trochoidal, spirals) therefore run far below the bound.
-//! - Dense CAM polylines stay far from the bound (corpus engravings and 3-D rasters 0.2–0.6):
-//!   each blended chord corner is a bump of curvature 0 → κ → 0 over one chord, so the
-//!   envelope has a dip at every vertex, which the jerk-free bound T*₂ follows exactly but a
-//!   filtered profile must hold for T (`topp::erode`). A per-interval breakdown (bound time vs
-//!   envelope time per grid interval, attributed to the binding cap) put 85–95 % of the time
-//!   lost on such programs in those dip holds and their repairs, < 2 % in the geometric-jerk
-//!   caps and the rest in the filter's standstills at stops. The cure is geometric: a
-//!   curvature-continuous fit of runs of CAM points within the tolerance (e.g. Sencer,
-//!   Ishizaki & Shamoto, IJAMT 2015; Yuen, Zhang & Altintas, IJMTM 2013), not yet done.
+//! - Dense CAM chords of smooth curves are fitted (`fit.rs`) and run near the bound (0.90 on
+//!   the test's 0.25 mm sine, 0.96–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
+//!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip
+//!   of the geometric-jerk cap at every vertex, held for T by `topp::erode`). What stays far
+//!   from the bound are programs of real corners: a 3-D relief raster (0.23) turns 5–30° every
+//!   0.3–0.8 mm, too sharp to fit within 0.01 mm, and each blended corner caps the speed at
+//!   (0.3·J/|p‴|)^⅓ (10–40 mm/s there; the jerk-free bound takes it at the centripetal limit,
+//!   ~70 mm/s), then holds that dip for T; a laser raster (0.63) stops or reverses at the end
+//!   of every row, and a jerk-limited stop from 100 mm/s costs at least 2·(2√(v/J) − v/A) ≈
+//!   0.11 s more than a jerk-free one (J = 50 000, A = 3 000) — the filter's cost, T = 0.12 s,
+//!   is close to that, so the bound T*₂ cannot be reached there by any jerk-limited plan.
 //! - The jerk limit is held by the filter window plus checks at knots (2 ms), at grid points
 //!   and on the output itself: the planner samples its Hermite segments at the servo period
 //!   and checks their third-difference joint jerk, exactly what `verify` and the MCU see (a

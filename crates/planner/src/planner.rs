@@ -14,10 +14,12 @@
 //! Cost (callgrind, `examples/throughput.rs`): the exact path derivatives are evaluated once
 //! per grid point; a knot takes its position from the exact IK but q′, q″ from the grid
 //! (`joint_derivatives`) where the path between the two points is C²; the grid is 0.05 mm
-//! fine at segment ends only and 4 intervals per gentle blend. Together with the reuse of the
-//! backward pass's rows in `topp.rs` and the filter's lookup cursor (`profile.rs`) this cut the
-//! instructions of the example by 41 % (2.33 G → 1.37 G, dense CAM and long lines, with the
-//! servo-period jerk check of the output included).
+//! fine at segment ends only, 4 intervals per gentle blend, and a point every 0.5–1 mm along
+//! a fitted spline that hardly turns (dense CAM: 6 → 0.45 points per 0.4 mm chord). With the
+//! fit's closed-form pieces and hull bound (`fit.rs`), the TOPP rows kept solved for s̈
+//! (`topp.rs`), path derivatives by angular velocity (`kinematics`), reciprocal limits and
+//! hinted lookups at the knots, `throughput 5000` takes 0.82 G instructions (2.24 G before
+//! the fit; dense CAM ≈ 2000× real time on one core, long lines ≈ 2200×).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;
