@@ -45,12 +45,7 @@ impl IkSolution {
 impl Hexaglide {
     /// IK of a platform pose.
     pub fn ik(&self, pose: &Pose) -> Result<IkSolution, IkError> {
-        if !(pose
-            .pos
-            .iter()
-            .chain(pose.angles.iter())
-            .all(|v| v.is_finite()))
-        {
+        if !pose.is_finite() {
             return Err(IkError::NotFinite);
         }
         self.ik_rot(&pose.pos, &pose.rotation())

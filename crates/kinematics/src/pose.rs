@@ -58,6 +58,14 @@ impl Pose {
         Pose::new(v[0], v[1], v[2], v[3], v[4], v[5])
     }
 
+    /// Whether every coordinate is a finite number.
+    pub fn is_finite(&self) -> bool {
+        self.pos
+            .iter()
+            .chain(self.angles.iter())
+            .all(|v| v.is_finite())
+    }
+
     /// R = Rx(α)·Ry(β)·Rz(γ).
     pub fn rotation(&self) -> Mat3 {
         if self.angles == Vec3::zeros() {

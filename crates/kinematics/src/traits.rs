@@ -95,12 +95,7 @@ impl Kinematics for Hexaglide {
         d1: &nalgebra::Vector6<f64>,
         d2: &nalgebra::Vector6<f64>,
     ) -> Result<PathDerivatives, IkError> {
-        if !(pose
-            .pos
-            .iter()
-            .chain(pose.angles.iter())
-            .all(|v| v.is_finite()))
-        {
+        if !pose.is_finite() {
             return Err(IkError::NotFinite);
         }
         let v1 = Vec3::new(d1[0], d1[1], d1[2]);

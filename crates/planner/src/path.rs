@@ -120,10 +120,6 @@ impl Prim {
     }
 }
 
-fn finite(p: &Pose) -> bool {
-    p.to_vector().iter().all(|x| x.is_finite())
-}
-
 /// Feed caps (mm/s on TCP speed, rad/s on angular speed) of a move of σ-length `len` that moves
 /// the TCP `dist` mm and the angles `ang` rad.
 fn feed_caps(
@@ -170,7 +166,7 @@ fn resolve(m: &Move, start: &V6, idx: u64, max_feed: f64) -> Result<Prim, PlanEr
     let line = m.line;
     let (shape, kind, len, end, dist, ang) = match m.kind {
         MoveKind::Line { end } => {
-            if !finite(&end) {
+            if !end.is_finite() {
                 return Err(PlanError::NotFinite {
                     line,
                     what: "end pose",
@@ -201,7 +197,7 @@ fn resolve(m: &Move, start: &V6, idx: u64, max_feed: f64) -> Result<Prim, PlanEr
             normal,
             turns,
         } => {
-            if !finite(&end) || !centre.iter().all(|x| x.is_finite()) {
+            if !end.is_finite() || !centre.iter().all(|x| x.is_finite()) {
                 return Err(PlanError::NotFinite {
                     line,
                     what: "arc end or centre",
@@ -385,7 +381,7 @@ impl PathBuilder {
             MoveKind::Line { end } | MoveKind::Arc { end, .. } => end,
             MoveKind::Dwell { .. } => return Ok(()),
         };
-        if !finite(&end) {
+        if !end.is_finite() {
             return Err(PlanError::NotFinite {
                 line: m.line,
                 what: "end pose",
