@@ -509,4 +509,82 @@ mod tests {
         let q = blossom(&d, &t, [3.0, 3.0, 3.0]);
         assert!((q - (d[1] + d[2] * 4.0 + d[3]) / 6.0).amax() < 1e-12);
     }
+
+    /// The distance of `x` (position) to the nearest chord of the whole run.
+    fn distance(x: &V6, ch: &[Chord]) -> f64 {
+        ch.iter()
+            .map(|c| {
+                let rel = x - c.a;
+                let t = rel
+                    .fixed_rows::<3>(0)
+                    .dot(&c.d.fixed_rows::<3>(0))
+                    .clamp(0.0, c.len);
+                (rel - c.d * t).fixed_rows::<3>(0).norm()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 512, ..Default::default() })]
+        /// Whatever a run looks like — chord lengths 0.02–3 mm, turns up to FIT_TURN,
+        /// coordinates rounded like CAM output — a fit that is accepted stays within the
+        /// tolerance everywhere (sampled 64 times per piece against every chord), joins its
+        /// end chords and its pieces C², and its speed bound holds.
+        #[test]
+        fn an_accepted_fit_stays_within_tolerance(
+            n in 4usize..40,
+            step in 0.02f64..3.0,
+            bend in -0.08f64..0.08,
+            wobble in 0.0f64..0.05,
+            seed in 0u64..1000,
+            tol in 0.002f64..0.1,
+            round in proptest::prop_oneof![proptest::strategy::Just(0.0), proptest::strategy::Just(0.01), proptest::strategy::Just(0.001)],
+        ) {
+            let mut pts = vec![V6::new(0.0, 0.0, -560.0, 0.0, 0.0, 0.0)];
+            let (mut heading, mut r) = (0.0f64, seed);
+            for i in 0..n {
+                r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let noise = ((r >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 2.0 * wobble;
+                heading += bend + noise;
+                let len = step * (1.0 + 0.5 * ((i * 7 % 5) as f64 / 4.0 - 0.5));
+                let last = pts[pts.len() - 1];
+                let mut q = last + V6::new(len * heading.cos(), len * heading.sin(), 0.0, 0.0, 0.0, 0.0);
+                if round > 0.0 {
+                    q[0] = (q[0] / round).round() * round;
+                    q[1] = (q[1] / round).round() * round;
+                }
+                if (q - last).fixed_rows::<3>(0).norm() > 1e-6 {
+                    pts.push(q);
+                }
+            }
+            proptest::prop_assume!(pts.len() >= 5);
+            let ch = chords(&pts);
+            proptest::prop_assume!(ch.windows(2).all(|w| (w[1].d - w[0].d).norm() <= 2.0 * (FIT_TURN_TEST / 2.0).sin()));
+            if let Ok(f) = fit(&ch, tol, 0.002) {
+                let mut prev: Option<crate::geom::Jet> = None;
+                for p in &f.pieces {
+                    let shape = Shape::Cubic { c: p.c, speed: p.speed };
+                    let (a, b) = (shape.eval(0.0), shape.eval(p.len));
+                    if let Some(e) = prev {
+                        proptest::prop_assert!((e.x - a.x).amax() < 1e-9);
+                        proptest::prop_assert!((e.d1 - a.d1).amax() < 1e-6);
+                        proptest::prop_assert!((e.d2 - a.d2).amax() < 1e-3 * (1.0 + a.d2.amax()));
+                    }
+                    prev = Some(b);
+                    for i in 0..=64 {
+                        let j = shape.eval(p.len * i as f64 / 64.0);
+                        let dev = distance(&j.x, &ch);
+                        proptest::prop_assert!(dev <= tol, "deviation {} > {}", dev, tol);
+                        let speed = j.d1.fixed_rows::<3>(0).norm();
+                        proptest::prop_assert!(speed <= p.speed + 1e-9, "speed {} > bound {}", speed, p.speed);
+                    }
+                }
+                let first = Shape::Cubic { c: f.pieces[0].c, speed: 1.0 }.eval(0.0);
+                proptest::prop_assert!((first.d1 - ch[0].d).amax() < 1e-9 && first.d2.amax() < 1e-6);
+            }
+        }
+    }
+
+    /// The planner's FIT_TURN (path.rs), for the strategy above.
+    const FIT_TURN_TEST: f64 = 0.5;
 }

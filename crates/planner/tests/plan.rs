@@ -223,8 +223,47 @@ fn polyline() -> impl Strategy<Value = Vec<Move>> {
     })
 }
 
+/// CAM-like runs of short chords (0.05–1.5 mm, bending and wobbling, X/Y rounded to 0.01 mm
+/// like post-processor output), which the path builder fits as splines where it can.
+fn dense_run() -> impl Strategy<Value = Vec<Move>> {
+    const Z: f64 = -560.0;
+    (
+        10usize..80,
+        0.05f64..1.5,
+        -0.1f64..0.1,
+        0.0f64..0.05,
+        0u64..1000,
+        0.002f64..0.05,
+        600.0f64..9000.0,
+    )
+        .prop_map(|(n, step, bend, wobble, seed, tol, f)| {
+            let (mut x, mut y, mut heading, mut r) = (0.0f64, 0.0f64, 0.0f64, seed);
+            let mut moves = Vec::with_capacity(n);
+            for i in 0..n {
+                r = r
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                heading += bend + ((r >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 2.0 * wobble;
+                x = ((x + step * heading.cos()) * 100.0).round() / 100.0;
+                y = ((y + step * heading.sin()) * 100.0).round() / 100.0;
+                let m = g1(p(x, y, Z, 0.0, 0.0, 0.0), f, i as u32 + 1);
+                moves.push(g64(m, tol, 0.0));
+            }
+            moves
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+    #[test]
+    fn random_dense_cam_never_breaks_a_limit_or_the_tolerance(moves in dense_run()) {
+        let start = p(0.0, 0.0, -560.0, 0.0, 0.0, 0.0);
+        let (plan, rep) = run_from(start, &moves);
+        let tol = moves.iter().map(|m| match m.corner { Corner::Blend { tolerance: Some(t), .. } => t, _ => 0.0 }).fold(1e-4, f64::max);
+        assert_clean("random dense CAM", &plan, &rep, tol);
+        prop_assert_eq!(plan.stats.unrepaired, 0);
+    }
+
     #[test]
     fn random_polylines_never_break_a_limit(moves in polyline()) {
         let (plan, rep) = run(&moves);
