@@ -292,7 +292,7 @@ pub struct Planner<'k> {
     raw: Raw,
     next_knot: u64,
     prev: Option<Prev>,
-    pending: Vec<(Knot, Joints, Vec3)>,
+    pending: Vec<Knot>,
     out: VecDeque<Knot>,
     finished: bool,
     last_check: f64,
@@ -765,10 +765,17 @@ impl<'k> Planner<'k> {
             bad.clear();
             knot_commit = self.next_knot;
             prev_commit = self.prev;
+            let mut past_commit = false;
             loop {
                 let t = self.next_knot as f64 * self.cfg.knot_period;
                 if t > t_check {
                     break;
+                }
+                if t > t_commit && !past_commit {
+                    // The state after the last committed knot (kept once, not per knot).
+                    past_commit = true;
+                    knot_commit = self.next_knot;
+                    prev_commit = self.prev;
                 }
                 let st = self.raw.filtered(t);
                 let (knot, qdd, pdd, ratio) = self.knot(t, st)?;
@@ -780,38 +787,52 @@ impl<'k> Planner<'k> {
                         jerk: false,
                     });
                 }
-                let mut hist = (0, [Joints::zeros(); 3], 0);
-                if let Some(mut p) = self.prev {
-                    self.check_crossings(p.t, p.s, t, st.s, &mut bad);
-                    let r = p.sampled_jerk(&knot, self.cfg.servo_period, &self.lim.joint_jerk)
-                        / self.cfg.jerk_margin;
-                    if r > 1.0 + 1e-7 {
-                        bad.push(Bad {
-                            t,
-                            ratio: r,
-                            at: None,
-                            jerk: true,
-                        });
-                    }
-                    hist = (p.next_sample, p.samples, p.sampled);
+                if let Some((pt, ps)) = self.prev.as_ref().map(|p| (p.t, p.s)) {
+                    self.check_crossings(pt, ps, t, st.s, &mut bad);
                 }
-                self.prev = Some(Prev {
-                    t,
-                    s: st.s,
-                    qdd,
-                    pdd,
-                    q: knot.q,
-                    qd: knot.qd,
-                    next_sample: hist.0,
-                    samples: hist.1,
-                    sampled: hist.2,
-                });
+                // Updated in place: a copy of `Prev` per knot was a share of the planner's
+                // memcpy (9 % of its instructions on dense CAM).
+                match self.prev.as_mut() {
+                    Some(p) => {
+                        let r = p.sampled_jerk(&knot, self.cfg.servo_period, &self.lim.joint_jerk)
+                            / self.cfg.jerk_margin;
+                        if r > 1.0 + 1e-7 {
+                            bad.push(Bad {
+                                t,
+                                ratio: r,
+                                at: None,
+                                jerk: true,
+                            });
+                        }
+                        p.t = t;
+                        p.s = st.s;
+                        p.qdd = qdd;
+                        p.pdd = pdd;
+                        p.q = knot.q;
+                        p.qd = knot.qd;
+                    }
+                    None => {
+                        self.prev = Some(Prev {
+                            t,
+                            s: st.s,
+                            qdd,
+                            pdd,
+                            q: knot.q,
+                            qd: knot.qd,
+                            next_sample: 0,
+                            samples: [Joints::zeros(); 3],
+                            sampled: 0,
+                        })
+                    }
+                }
                 self.next_knot += 1;
                 if t <= t_commit {
-                    self.pending.push((knot, qdd, pdd));
-                    knot_commit = self.next_knot;
-                    prev_commit = self.prev;
+                    self.pending.push(knot);
                 }
+            }
+            if !past_commit {
+                knot_commit = self.next_knot;
+                prev_commit = self.prev;
             }
             if bad.is_empty() || round >= self.cfg.max_repairs {
                 self.stats.unrepaired += bad.len() as u64;
@@ -859,7 +880,7 @@ impl<'k> Planner<'k> {
         self.raw.truncate(commit.0, commit.1, commit.2);
         self.next_knot = knot_commit;
         self.prev = prev_commit;
-        for (k, _, _) in self.pending.drain(..) {
+        for k in self.pending.drain(..) {
             self.out.push_back(k);
             self.stats.knots += 1;
         }
