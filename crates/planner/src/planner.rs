@@ -91,7 +91,8 @@ fn grid_positions(len: f64, n: usize, kind: SegmentKind) -> Vec<f64> {
 
 /// The number of items whose key is ≤ s (a partition point) in a list sorted by `key`,
 /// trying the last answer and the next two first: the knots of a window ask in increasing s
-/// (the binary search over a window's segments was 6 % of planning a CAM raster program).
+/// (the binary searches over a window's segments and grid points were 6 % and 4 % of planning
+/// a CAM raster program: their elements are large, so each step is a cache miss).
 /// A stale hint (the list was drained from the front) only costs the binary search.
 fn hinted(hint: &Cell<usize>, n: usize, key: impl Fn(usize) -> f64, s: f64) -> usize {
     let h = hint.get();
@@ -296,8 +297,8 @@ pub struct Planner<'k> {
     out: VecDeque<Knot>,
     finished: bool,
     last_check: f64,
-    /// Lookup hints of `segment_at` and `joint_derivatives`.
-    hints: [Cell<usize>; 2],
+    /// Lookup hints of `segment_at`, `joint_derivatives` and `check_crossings`.
+    hints: [Cell<usize>; 3],
     stats: Stats,
 }
 
@@ -343,7 +344,7 @@ impl<'k> Planner<'k> {
             out: VecDeque::new(),
             finished: false,
             last_check: f64::NEG_INFINITY,
-            hints: [Cell::new(0), Cell::new(0)],
+            hints: [Cell::new(0), Cell::new(0), Cell::new(0)],
             stats: Stats::default(),
         })
     }
@@ -953,7 +954,8 @@ impl<'k> Planner<'k> {
         }
         let (mv, ma) = (self.cfg.velocity_margin, self.cfg.accel_margin);
         let n = self.grid.len();
-        let i0 = self.grid.partition_point(|p| p.s <= sa);
+        let grid = &self.grid;
+        let i0 = hinted(&self.hints[2], n, |i| grid[i].s, sa);
         for i in i0..n {
             let g = &self.grid[i];
             if g.s > sb {
