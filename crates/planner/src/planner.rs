@@ -726,7 +726,7 @@ impl<'k> Planner<'k> {
             g.x_erode = f64::INFINITY;
         }
         self.topp.solve(&self.grid[w0..], variant, self.x0);
-        let mut resolve = erode(&mut self.grid[w0..], &self.topp.x, w);
+        let mut resolve = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
         let mut bad: Vec<Bad> = Vec::new();
         let mut commit;

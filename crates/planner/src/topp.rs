@@ -81,6 +81,13 @@ impl Variant {
             Variant::Cartesian => p.x_cart,
         }
     }
+    /// The envelope's geometric-jerk cap on x at `p` (infinite for the other variants).
+    fn jerk_cap(&self, p: &GridPoint) -> f64 {
+        match *self {
+            Variant::Envelope { v, .. } => p.x_jerk * (v * v),
+            _ => f64::INFINITY,
+        }
+    }
     fn rows(&self) -> (usize, f64) {
         match *self {
             Variant::Envelope { a, .. } => (0, a),
@@ -323,14 +330,20 @@ impl Topp {
 /// about T: the filter averages ṡ over T, so a V-shaped dip would be filled in by ≈ A·T/4;
 /// capping the profile at the dip's value over ±0.55·ṡ·T gives it a flat bottom of ≥ T
 /// (plateau edges are dips too). Writes `x_erode`; `x` is a solution on `grid`.
-pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64) -> bool {
+pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64, variant: Variant) -> bool {
     let mut changed = false;
     let n = x.len().min(grid.len());
     for j in 0..n {
         let xl = if j > 0 { x[j - 1] } else { f64::INFINITY };
         let xr = if j + 1 < n { x[j + 1] } else { f64::INFINITY };
         let xj = x[j];
-        if !(xj > 0.0 && xj <= xl && xj <= xr && (xj < xl || xj < xr)) {
+        let dip = xj <= xl && xj <= xr && (xj < xl || xj < xr);
+        // A point held down by its own cap (not by a ramp into a stop) and lower than a
+        // neighbour: the averaged motion must not exceed it either (a micro-blend's caps
+        // rise towards its ends; holding only its lowest point let the filter reach 2× the
+        // caps there and the knots' jerk checks repaired 600 windows of a raster program).
+        let capped = xj >= (1.0 - 1e-9) * variant.jerk_cap(&grid[j]) && (xj < xl || xj < xr);
+        if !(xj > 0.0 && (dip || capped)) {
             continue;
         }
         let r = 0.55 * xj.sqrt() * window;
