@@ -267,7 +267,11 @@ impl Inverse {
             angular_velocity: 1.0 / (l.angular_velocity * mv),
             cart_accel: 1.0 / (l.cart_accel * ma),
             angular_accel: 1.0 / (l.angular_accel * ma),
-            cart_jerk: 1.0 / (l.cart_jerk * mj),
+            // The TCP jerk is checked against the limit itself: the filter window T = 2A/J
+            // bounds it at J·accel_margin on a full swing of the Cartesian acceleration (every
+            // rapid of a raster program), over J·jerk_margin by 4.7 %, and each such knot cost
+            // a repaired window; jerk_margin is for the joints' servo-rate third differences.
+            cart_jerk: 1.0 / l.cart_jerk,
         }
     }
 }
