@@ -53,11 +53,20 @@ impl Hexaglide {
 
     /// IK of a platform at `p` with rotation `r` (FK iterates on R directly).
     pub(crate) fn ik_rot(&self, p: &Vec3, r: &Mat3) -> Result<IkSolution, IkError> {
+        if *r == Mat3::identity() {
+            // Every pose of a 3-axis program: R·B = B exactly, six matrix products spared.
+            self.ik_with(p, |b| *b)
+        } else {
+            self.ik_with(p, |b| r * b)
+        }
+    }
+
+    fn ik_with(&self, p: &Vec3, rotate: impl Fn(&Vec3) -> Vec3) -> Result<IkSolution, IkError> {
         let mut joints = Joints::zeros();
         let mut reach = [0.0; 6];
         for arm in Arm::ALL {
             let g = &self.geometry.arms[arm.index()];
-            let b = p + r * g.b - g.s; // b_i = P + R·B_i − S_i
+            let b = p + rotate(&g.b) - g.s; // b_i = P + R·B_i − S_i
             let radicand = g.l * g.l - b.y * b.y - b.z * b.z; // s_i²; negative: out of reach
             // `!(>= 0)` also rejects NaN from a non-finite rotation.
             if radicand.is_nan() || radicand < 0.0 {
