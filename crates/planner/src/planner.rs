@@ -17,9 +17,10 @@
 //! fine at segment ends only, 4 intervals per gentle blend, and a point every 0.5–1 mm along
 //! a fitted spline that hardly turns (dense CAM: 6 → 0.45 points per 0.4 mm chord). With the
 //! fit's closed-form pieces and hull bound (`fit.rs`), the TOPP rows kept solved for s̈
-//! (`topp.rs`), path derivatives by angular velocity (`kinematics`), reciprocal limits and
-//! hinted lookups at the knots, `throughput 5000` takes 0.82 G instructions (2.24 G before
-//! the fit; dense CAM ≈ 2000× real time on one core, long lines ≈ 2200×).
+//! (`topp.rs`), path derivatives by angular velocity (`kinematics`), reciprocal limits,
+//! hinted lookups and an in-place previous-knot state at the knots, `throughput 5000` takes
+//! 0.73 G instructions (2.24 G before the fit; dense CAM ≈ 2300× real time on one core with
+//! the bound and baseline, 2500× without, long lines ≈ 3300×).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;
