@@ -9,7 +9,7 @@ use std::net::SocketAddr;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use common::{Ws, get, idle, ok, post, refused, request, status, wait_for};
+use common::{Ws, get, idle, ok, post, refused, request, status, wait_for, wait_fresh};
 use serde_json::Value;
 
 fn examples() -> std::path::PathBuf {
@@ -178,7 +178,7 @@ fn mdi_and_jogs_move_only_inside_the_workspace() {
         "{}",
         r.body
     );
-    wait_for(a, 30.0, "the G91 line done", idle);
+    wait_fresh(a, 30.0, "the G91 line done", idle);
     ok(&post(a, "/api/mdi", r#"{"line":"G1 X2 F3000"}"#));
     let s = wait_for(a, 30.0, "the incremental move", |s| {
         idle(s) && (s["tcp"][0].as_f64().unwrap() - (x0 + 2.0)).abs() < 0.01
@@ -190,7 +190,7 @@ fn mdi_and_jogs_move_only_inside_the_workspace() {
         "{}",
         r.body
     );
-    wait_for(a, 30.0, "the G90 line done", idle);
+    wait_fresh(a, 30.0, "the G90 line done", idle);
 
     let z0 = s["tcp"][2].as_f64().unwrap();
     ok(&post(

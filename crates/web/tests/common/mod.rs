@@ -237,6 +237,14 @@ pub fn status(addr: SocketAddr) -> Value {
     get(addr, "/api/status").json()
 }
 
+/// `wait_for` on samples taken after this call: a command's reply comes before the machine
+/// thread publishes the job it started, so the sample current at the reply can still show
+/// the machine idle (a move-less MDI line such as `G91` was then "done" before it ran).
+pub fn wait_fresh(addr: SocketAddr, secs: f64, what: &str, pred: impl Fn(&Value) -> bool) -> Value {
+    let seq0 = status(addr)["seq"].as_u64();
+    wait_for(addr, secs, what, |s| s["seq"].as_u64() > seq0 && pred(s))
+}
+
 /// Polls the status until `pred` holds (panics after `secs` with the last status).
 pub fn wait_for(addr: SocketAddr, secs: f64, what: &str, pred: impl Fn(&Value) -> bool) -> Value {
     let t0 = Instant::now();
