@@ -29,10 +29,14 @@
 //! form (`Shape::Cubic`), converted through its Bézier points, which are blossom values of
 //! the piece (de Boor's algorithm with three arguments).
 //!
-//! Check: every piece is sampled and its distance to the chords around it must stay within
-//! the tolerance (position) and the orientation tolerance (angles); a piece that does not, or
-//! whose speed |C′| strays far from 1, names the vertex where the run must be split. Does not
-//! know feeds, limits or time.
+//! Check: every piece must stay within the tolerance (position) and the orientation tolerance
+//! (angles) of the chords around it. An interior piece whose four control points lie on the
+//! polyline is accepted by the convex-hull bound L·Θ/4 (L = 3h of polyline, Θ its total turn);
+//! any other is sampled, as densely as its |C″| requires, and where it crosses the bisector of
+//! each vertex it passes (the distance peaks there with a kink). A piece that strays, or whose
+//! speed |C′| is far from 1, names the vertex where the run must be split. Property test: an
+//! accepted fit stays within the tolerance at 64 samples per piece against every chord. Does
+//! not know feeds, limits or time.
 
 use crate::geom::V6;
 
