@@ -53,9 +53,9 @@
 //!   the test's 0.25 mm sine, 0.96–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
 //!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip
 //!   of the geometric-jerk cap at every vertex, held for T by `topp::erode`). What stays far
-//!   from the bound are programs of real corners: a 3-D relief raster (0.23) turns 5–30° every
+//!   from the bound are programs of real corners: a 3-D relief raster (0.25) turns 5–30° every
 //!   0.3–0.8 mm, too sharp to fit within 0.01 mm, and each blended corner caps the speed at
-//!   (0.3·J/|p‴|)^⅓ (10–40 mm/s there; the jerk-free bound takes it at the centripetal limit,
+//!   (0.5·J/|p‴|)^⅓ (10–50 mm/s there; the jerk-free bound takes it at the centripetal limit,
 //!   ~70 mm/s), then holds that dip for T; a laser raster (0.63) stops or reverses at the end
 //!   of every row, and a jerk-limited stop from 100 mm/s costs at least 2·(2√(v/J) − v/A) ≈
 //!   0.11 s more than a jerk-free one (J = 50 000, A = 3 000) — the filter's cost, T = 0.12 s,

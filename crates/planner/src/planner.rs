@@ -37,8 +37,12 @@ use crate::path::{PathBuilder, Segment, SegmentKind};
 use crate::profile::{Raw, State};
 use crate::topp::{CART, GridPoint, Topp, Variant, erode, interval_time};
 
-/// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed.
-const GEOMETRIC_JERK_SHARE: f64 = 0.3;
+/// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed (the
+/// rest is for the filter's s⃛ and s̈ terms; the knot checks repair what the sum exceeds).
+/// 0.5 against 0.3 on the 52 corpus programs: 2.1 % less time per program (geometric mean;
+/// corner-dense programs 6–13 %), tiger and tball-pocket 2–3 % slower, no limit broken; 0.7
+/// gained more on corners but repaired 25 % more windows of la_peinture.
+const GEOMETRIC_JERK_SHARE: f64 = 0.5;
 /// Smallest repair cap on ṡ²: 10⁻³ of the point's own caps (3 % of its speed), so a repair
 /// that cannot converge slows a stretch down but never freezes it (it is counted instead).
 fn floor(p: &GridPoint) -> f64 {
