@@ -63,12 +63,10 @@ pub(crate) struct Piece {
     pub along: usize,
 }
 
-/// A fitted run: σ cut off the first chord's start and the last chord's end (the straight
-/// parts before S and after E), and the pieces.
+/// A fitted run: the pieces from S = P₁ to E = Pₘ₋₁ (the first and last chords stay whole
+/// lines around them).
 #[derive(Debug, Clone)]
 pub(crate) struct Fitted {
-    pub head: f64,
-    pub tail: f64,
     pub pieces: Vec<Piece>,
 }
 
@@ -241,11 +239,7 @@ pub(crate) fn fit(chords: &[Chord], tol: f64, otol: f64) -> Result<Fitted, Split
             along: poly.chord(mid),
         });
     }
-    Ok(Fitted {
-        head: s0,
-        tail: chords[m - 1].len,
-        pieces,
-    })
+    Ok(Fitted { pieces })
 }
 
 /// The power form c₀ + c₁σ + c₂σ² + c₃σ³ on [0, h] of the cubic Bézier curve `bz`.
@@ -402,12 +396,12 @@ mod tests {
             })
             .collect();
         // Start: on the first chord, its direction, zero curvature.
-        let s0 = ch[0].a + ch[0].d * f.head;
+        let s0 = ch[0].a + ch[0].d * ch[0].len;
         assert!((jets[0].0.x - s0).amax() < 1e-12);
         assert!((jets[0].0.d1 - ch[0].d).amax() < 1e-12);
         assert!(jets[0].0.d2.amax() < 1e-12);
         let (last, lc) = (jets.len() - 1, ch.len() - 1);
-        let e = ch[lc].a + ch[lc].d * (ch[lc].len - f.tail);
+        let e = ch[lc].a;
         assert!((jets[last].1.x - e).amax() < 1e-12);
         assert!((jets[last].1.d1 - ch[lc].d).amax() < 1e-10);
         assert!(jets[last].1.d2.amax() < 1e-8);

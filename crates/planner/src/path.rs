@@ -546,12 +546,9 @@ impl PathBuilder {
                 self.emit_run(&run[v..]);
             }
             Ok(f) => {
+                // The first and last lines stay whole; the spline runs between them.
                 let (first, last) = (run[0], run[run.len() - 1]);
-                let mut head = first;
-                head.len = f.head;
-                head.end = chords[0].a + chords[0].d * f.head;
-                self.corner(head);
-                let m = run.len();
+                self.corner(first);
                 // Braking distance at the run's feed (twice v²/2A): pieces closer to an end
                 // keep their grid points.
                 let near = first.feed * first.feed / self.cart_accel;
@@ -574,14 +571,7 @@ impl PathBuilder {
                         ..run[piece.along]
                     });
                 }
-                let mut tail = last;
-                let start = chords[m - 1].a + chords[m - 1].d * (chords[m - 1].len - f.tail);
-                tail.shape = Shape::Line {
-                    c0: start,
-                    d: chords[m - 1].d,
-                };
-                tail.len = f.tail;
-                self.corner(tail);
+                self.corner(last);
             }
         }
     }

@@ -19,8 +19,8 @@
 //! fit's closed-form pieces and hull bound (`fit.rs`), the TOPP rows kept solved for s̈
 //! (`topp.rs`), path derivatives by angular velocity (`kinematics`), reciprocal limits,
 //! hinted lookups and an in-place previous-knot state at the knots, `throughput 5000` takes
-//! 0.73 G instructions (2.24 G before the fit; dense CAM ≈ 2300× real time on one core with
-//! the bound and baseline, 2500× without, long lines ≈ 3300×).
+//! 0.75 G instructions (2.24 G before the fit; dense CAM ≈ 2050× real time on one core with
+//! the bound and baseline, 2240× without, long lines ≈ 2900×).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;
@@ -70,6 +70,12 @@ const SPLINE_GRID: f64 = 0.5;
 /// 0.03 mm chords round 0.3 mm corners ran 16 % slower (the rows and the geometric-jerk
 /// estimate saw the corner only at its ends; the knot checks then repaired it).
 const SPLINE_GRID_TURN: f64 = 0.02;
+
+/// Whether the TCP directions of two path tangents differ by less than `SPLINE_GRID_TURN`.
+fn hardly_turns(a: &geom::V6, b: &geom::V6) -> bool {
+    let (a, b) = (a.fixed_rows::<3>(0), b.fixed_rows::<3>(0));
+    a.normalize().dot(&b.normalize()) >= SPLINE_GRID_TURN.cos()
+}
 
 /// σ of the grid points of a segment after its start: `n` equal intervals, the first and last
 /// halved repeatedly down to `FINE_STEP` (lines and arcs; blends are already fine).
@@ -562,14 +568,9 @@ impl<'k> Planner<'k> {
                 .out
                 .front()
                 .is_some_and(|g| g.kind == SegmentKind::Spline)
-            && {
-                // Only where the path hardly turns: the grid must resolve the curvature
-                // (a 0.3 mm corner radius of 0.03 mm chords turned 100° between two points).
-                let t0 = self.segment_at(last.s).eval(last.s).d1;
-                let t1 = seg.eval(seg.s1()).d1;
-                let (t0, t1) = (t0.fixed_rows::<3>(0), t1.fixed_rows::<3>(0));
-                t0.normalize().dot(&t1.normalize()) >= SPLINE_GRID_TURN.cos()
-            }
+            // Only where the path hardly turns: the grid must resolve the curvature (a
+            // 0.3 mm corner radius of 0.03 mm chords turned 100° between two points).
+            && hardly_turns(&self.segment_at(last.s).eval(last.s).d1, &seg.eval(seg.s1()).d1)
         {
             return Ok(());
         }
@@ -577,11 +578,8 @@ impl<'k> Planner<'k> {
         // Two intervals per segment; one on a spline piece that hardly turns (two on 0.4 mm
         // pieces of dense CAM doubled its grid; one on every piece left a CAM program with
         // 1 mm pieces round its curves 5 % slower).
-        let gentle = seg.kind == SegmentKind::Spline && {
-            let (a, b) = (seg.eval(seg.s0).d1, seg.eval(seg.s1()).d1);
-            let (a, b) = (a.fixed_rows::<3>(0), b.fixed_rows::<3>(0));
-            a.normalize().dot(&b.normalize()) >= SPLINE_GRID_TURN.cos()
-        };
+        let gentle = seg.kind == SegmentKind::Spline
+            && hardly_turns(&seg.eval(seg.s0).d1, &seg.eval(seg.s1()).d1);
         let n = ((seg.len / self.cfg.grid_step).ceil() as usize).max(if gentle { 1 } else { 2 });
         let n = if seg.kind == SegmentKind::Blend {
             // A sharp corner is a deep dip of the envelope: twice the points.
