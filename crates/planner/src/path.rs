@@ -515,19 +515,9 @@ impl PathBuilder {
 
     /// Emits the collected run: fitted where it fits, split at the vertices where it does not.
     fn flush_fit(&mut self) {
+        // Taken out and put back so that the buffer keeps its allocation.
         let run = std::mem::take(&mut self.chords);
-        self.emit_run(&run);
-        self.chords = run;
-        self.chords.clear();
-    }
-
-    fn emit_run(&mut self, run: &[Prim]) {
-        if run.len() < MIN_FIT {
-            for p in run {
-                self.corner(*p);
-            }
-            return;
-        }
+        // Every collected primitive is a line (`fittable`).
         let chords: Vec<Chord> = run
             .iter()
             .filter_map(|p| match p.shape {
@@ -539,11 +529,24 @@ impl PathBuilder {
                 _ => None,
             })
             .collect();
-        let res = fit::fit(&chords, self.tolerance(&run[0]), self.orientation_tolerance);
+        self.emit_run(&run, &chords);
+        self.chords = run;
+        self.chords.clear();
+    }
+
+    /// `chords[i]` is the geometry of `run[i]` (built once per run, sliced at every split).
+    fn emit_run(&mut self, run: &[Prim], chords: &[Chord]) {
+        if run.len() < MIN_FIT {
+            for p in run {
+                self.corner(*p);
+            }
+            return;
+        }
+        let res = fit::fit(chords, self.tolerance(&run[0]), self.orientation_tolerance);
         match res {
             Err(fit::Split(v)) => {
-                self.emit_run(&run[..v]);
-                self.emit_run(&run[v..]);
+                self.emit_run(&run[..v], &chords[..v]);
+                self.emit_run(&run[v..], &chords[v..]);
             }
             Ok(f) => {
                 // The first and last lines stay whole; the spline runs between them.
