@@ -557,7 +557,7 @@ mod tests {
             }
             proptest::prop_assume!(pts.len() >= 5);
             let ch = chords(&pts);
-            proptest::prop_assume!(ch.windows(2).all(|w| (w[1].d - w[0].d).norm() <= 2.0 * (FIT_TURN_TEST / 2.0).sin()));
+            proptest::prop_assume!(ch.windows(2).all(|w| (w[1].d - w[0].d).norm() <= 2.0 * (crate::path::FIT_TURN / 2.0).sin()));
             if let Ok(f) = fit(&ch, tol, 0.002) {
                 let mut prev: Option<crate::geom::Jet> = None;
                 for p in &f.pieces {
@@ -582,7 +582,4 @@ mod tests {
             }
         }
     }
-
-    /// The planner's FIT_TURN (path.rs), for the strategy above.
-    const FIT_TURN_TEST: f64 = 0.5;
 }

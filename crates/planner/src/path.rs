@@ -42,7 +42,7 @@ const MAX_FIT: usize = 1024;
 const MIN_FIT: usize = 4;
 /// Largest turn (rad) between two lines of a fitted run: sharper is a corner of the part,
 /// not a chord of a curve.
-const FIT_TURN: f64 = 0.5;
+pub(crate) const FIT_TURN: f64 = 0.5;
 
 /// What kind of primitive a segment is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
