@@ -22,6 +22,9 @@ const PROGRAMS: &[(&str, f64, f64)] = &[
     ("gcode-rs/_dxf2gcode_join.ngc", 0.01, 0.88),
     ("led_floor/6mm/1024_block_14bit.nc", 0.01, 0.83),
     ("freecad/PathTests/test_linuxcnc_metric_ref.ngc", 0.01, 0.88),
+    // Arcs joined to arcs and lines, tangent to CAM rounding or not: quintic blends.
+    ("tinyg/birthday.nc", 0.01, 0.80),
+    ("ugs/test_files/arc_rword_test.gcode", 0.01, 0.88),
     // G64 P0.1 Q0.01 (mm): merged CAM points, then blended or fitted.
     ("linuxcnc-tp-nc_files/performance/LHchips4.ngc", 0.11, 0.25),
 ];

@@ -1,6 +1,6 @@
 //! Path primitives of the TCP pose χ = [x, y, z, α, β, γ] and their derivatives in the path
-//! parameter σ: lines, helices (arcs are helices of zero pitch), G2 corner blends and the
-//! cubic pieces of fitted splines.
+//! parameter σ: lines, helices (arcs are helices of zero pitch), G2 corner blends (quartic
+//! between lines, quintic next to arcs) and the cubic pieces of fitted splines.
 //!
 //! Owns the closed-form jets (χ, χ′, χ″, χ‴) of each primitive and the TCP → platform map of
 //! a jet for a tool of length L: P = T + R(θ)·[0, 0, L], P′ = T′ + R′·e_z·L, … (DESIGN.md §2).
@@ -13,6 +13,12 @@
 //! joins its lines with continuous χ′ and χ″ (G2, in position *and* orientation), and with
 //! σ = 2d·t its χ′ equals the lines' exactly. Its midpoint is χ_c + 3d/16·(u₂ − u₁), the
 //! farthest point from the corner, which sizes d for a tolerance ε.
+//!
+//! Blend next to an arc: the quintic Hermite interpolant in σ of the jets (χ, χ′, χ″) at the
+//! two cut points, one on each neighbour, so it joins both with continuous χ′ and χ″ (G2)
+//! whatever their curvature; at a tangent join with a curvature step (line → tangent arc) it
+//! turns the step into a ramp. It is sized by sampling its distance to the cut-away path
+//! (`path.rs`), as no closed form bounds it.
 
 use kinematics::{Pose, Vec3};
 use nalgebra::Vector6;
@@ -53,6 +59,9 @@ pub(crate) enum Shape {
     /// χ(σ) = c₀ + c₁σ + c₂σ² + c₃σ³: one piece of a fitted cubic B-spline (`fit.rs`), and
     /// an upper bound of its TCP speed |p′| (`fit::Piece::speed`), which its feed cap uses.
     Cubic { c: [V6; 4], speed: f64 },
+    /// χ(σ) = Σ cₖσᵏ, k ≤ 5: a quintic blend next to an arc (`Shape::hermite5`), and an upper
+    /// bound of its TCP speed |p′| for its feed cap (σ is not its arc length).
+    Quintic { c: [V6; 6], speed: f64 },
 }
 
 fn join(p: Vec3, a: Vec3) -> V6 {
@@ -104,6 +113,13 @@ impl Shape {
                 d2: c[2] * 2.0 + c[3] * (6.0 * s),
                 d3: c[3] * 6.0,
             },
+            Shape::Quintic { c, .. } => Jet {
+                x: c[0] + (c[1] + (c[2] + (c[3] + (c[4] + c[5] * s) * s) * s) * s) * s,
+                d1: c[1]
+                    + (c[2] * 2.0 + (c[3] * 3.0 + (c[4] * 4.0 + c[5] * (5.0 * s)) * s) * s) * s,
+                d2: c[2] * 2.0 + (c[3] * 6.0 + (c[4] * 12.0 + c[5] * (20.0 * s)) * s) * s,
+                d3: c[3] * 6.0 + (c[4] * 24.0 + c[5] * (60.0 * s)) * s,
+            },
             Shape::Bezier { p, inv_len } => {
                 let t = (s * inv_len).clamp(0.0, 1.0);
                 let m = 1.0 - t;
@@ -132,6 +148,71 @@ impl Shape {
                     d3: d3 * (l * l * l),
                 }
             }
+        }
+    }
+}
+
+impl Shape {
+    /// The quintic on σ ∈ [0, h] whose χ, χ′, χ″ are `a`'s at 0 and `b`'s at h (the quintic
+    /// Hermite basis: with Δ the residue of the quadratic Taylor step from `a`, Δv and Δa those of
+    /// its derivatives, c₃ = (10Δ − 4hΔv + h²Δa/2)/h³, c₄ = (−15Δ + 7hΔv − h²Δa)/h⁴,
+    /// c₅ = (6Δ − 3hΔv + h²Δa/2)/h⁵).
+    /// `speed` is 0: the caller bounds it (`path.rs`).
+    pub fn hermite5(a: &Jet, b: &Jet, h: f64) -> Shape {
+        let dx = b.x - (a.x + a.d1 * h + a.d2 * (0.5 * h * h));
+        let dv = (b.d1 - (a.d1 + a.d2 * h)) * h;
+        let da = (b.d2 - a.d2) * (h * h);
+        let (h3, h4, h5) = (h * h * h, h * h * h * h, h * h * h * h * h);
+        Shape::Quintic {
+            c: [
+                a.x,
+                a.d1,
+                a.d2 * 0.5,
+                (dx * 10.0 - dv * 4.0 + da * 0.5) / h3,
+                (dx * -15.0 + dv * 7.0 - da) / h4,
+                (dx * 6.0 - dv * 3.0 + da * 0.5) / h5,
+            ],
+            speed: 0.0,
+        }
+    }
+
+    /// The same primitive with its start moved to σ = `from` (σ keeps its scale). Lines and
+    /// helices only: blends and spline pieces are never trimmed.
+    pub fn trimmed(&self, from: f64) -> Shape {
+        match *self {
+            Shape::Line { c0, d } => Shape::Line {
+                c0: c0 + d * from,
+                d,
+            },
+            Shape::Helix {
+                c,
+                u,
+                v,
+                n,
+                r0,
+                dr,
+                k,
+                w,
+                a0,
+                da,
+            } => {
+                // φ → φ + φ₀: the frame turns by φ₀, the radius and the height advance.
+                let phi = w * from;
+                let (sn, cs) = phi.sin_cos();
+                Shape::Helix {
+                    c: c + n * (k * phi),
+                    u: u * cs + v * sn,
+                    v: v * cs - u * sn,
+                    n,
+                    r0: r0 + dr * phi,
+                    dr,
+                    k,
+                    w,
+                    a0: a0 + da * from,
+                    da,
+                }
+            }
+            shape => shape,
         }
     }
 }
@@ -228,19 +309,7 @@ mod tests {
 
     #[test]
     fn helix_jet_matches_finite_differences() {
-        let shape = Shape::Helix {
-            c: Vec3::new(1.0, 2.0, -500.0),
-            u: Vec3::x(),
-            v: Vec3::y(),
-            n: Vec3::z(),
-            r0: 20.0,
-            dr: 0.3,
-            k: 1.5,
-            w: 0.04,
-            a0: Vec3::new(0.1, 0.0, -0.1),
-            da: Vec3::new(0.001, 0.002, 0.0),
-        };
-        check_jet(&shape, 100.0);
+        check_jet(&helix(), 100.0);
     }
 
     #[test]
@@ -267,6 +336,53 @@ mod tests {
         assert!((end.d1 - u2).amax() < 1e-12 && end.d2.amax() < 1e-12);
         let mid = shape.eval(d).x;
         assert!((mid - (c + (u2 - u1) * (3.0 * d / 16.0))).amax() < 1e-12);
+    }
+
+    fn helix() -> Shape {
+        Shape::Helix {
+            c: Vec3::new(1.0, 2.0, -500.0),
+            u: Vec3::x(),
+            v: Vec3::y(),
+            n: Vec3::z(),
+            r0: 20.0,
+            dr: 0.3,
+            k: 1.5,
+            w: 0.04,
+            a0: Vec3::new(0.1, 0.0, -0.1),
+            da: Vec3::new(0.001, 0.002, 0.0),
+        }
+    }
+
+    #[test]
+    fn quintic_blend_matches_both_jets_and_finite_differences() {
+        let a = helix().eval(30.0);
+        let line = Shape::Line {
+            c0: V6::new(5.0, -3.0, -498.0, 0.1, 0.05, -0.1),
+            d: V6::new(0.6, 0.8, 0.0, 0.001, 0.0, 0.0),
+        };
+        let b = line.eval(2.0);
+        let h = 7.5;
+        let q = Shape::hermite5(&a, &b, h);
+        check_jet(&q, h);
+        let (start, end) = (q.eval(0.0), q.eval(h));
+        for (x, y) in [(start.x, a.x), (start.d1, a.d1), (start.d2, a.d2)] {
+            assert!((x - y).amax() < 1e-9, "start {x} vs {y}");
+        }
+        for (x, y) in [(end.x, b.x), (end.d1, b.d1), (end.d2, b.d2)] {
+            assert!((x - y).amax() < 1e-9, "end {x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn a_trimmed_helix_is_the_same_helix_shifted() {
+        let full = helix();
+        let cut = full.trimmed(12.5);
+        for s in [0.0, 3.0, 40.0] {
+            let (x, y) = (cut.eval(s), full.eval(s + 12.5));
+            for (p, q) in [(x.x, y.x), (x.d1, y.d1), (x.d2, y.d2), (x.d3, y.d3)] {
+                assert!((p - q).amax() < 1e-12, "at {s}: {p} vs {q}");
+            }
+        }
     }
 
     #[test]

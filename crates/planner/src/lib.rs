@@ -10,9 +10,12 @@
 //!    resampled at equal arc length, clamped G2 onto its first and last line, every piece
 //!    checked against the chords; where a piece strays the run is split at the vertex);
 //!    remaining line–line corners get a G2 quartic Bézier in all six coordinates, sized by
-//!    `G64 P` and using at most half of either line; `G61`, non-tangent corners at rapids and
-//!    next to arcs stop exactly; tangent joins (collinear G1/G0 raster rows included) never
-//!    stop.
+//!    `G64 P` and using at most half of either line; corners next to arcs and helices, and
+//!    tangent joins where the curvature steps (line → tangent arc), get the quintic Hermite
+//!    of the two neighbours' jets (χ, χ′, χ″) at cut points d before and after the join,
+//!    stretched in σ so that |p′| ≤ 1 and shrunk until its sampled distance to the cut-away
+//!    path is within `G64 P`; `G61`, non-tangent corners at rapids and corners where no blend
+//!    fits stop exactly; tangent joins (collinear G1/G0 raster rows included) never stop.
 //! 2. **Envelope** (`topp.rs`): on a grid of the path parameter s (≤ `grid_step`, finer on
 //!    blends, 0.5–1 `grid_step` along a spline that hardly turns), every limit becomes linear in (s̈, ṡ²) through the exact path derivatives
 //!    (`Kinematics::path_derivatives`: q′ = ∂q/∂χ·χ′, q″ = ∂q/∂χ·χ″ + χ′ᵀ∂²q/∂χ²χ′):
@@ -46,9 +49,12 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - Arcs are not blended: a non-tangent corner next to an arc stops, and a tangent line–arc or
-//!   arc–arc join is taken at the speed where the step of q″·ṡ² is ≤ J × servo period. Programs
-//!   of many short arcs (trochoidal, spirals) therefore run far below the bound.
+//! - Arc joins are blended (0.49 → 0.68 on a corpus program of 4 335 arcs, `communicator.nc`;
+//!   0.62 → 0.85 on another), but a corner or a curvature step within 0.01 mm still caps the
+//!   speed under the jerk limit: a serpentine of tangent half-circles R2 flips the centripetal
+//!   acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and runs at 0.59 of the
+//!   jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`) keep the cap at which
+//!   the step of q″·ṡ² is ≤ J × servo period.
 //! - Dense CAM chords of smooth curves are fitted (`fit.rs`) and run near the bound (0.90 on
 //!   the test's 0.25 mm sine, 0.96–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
 //!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip

@@ -1,14 +1,18 @@
-//! From moves to path segments: `G64 Q` merging, corner blending within `G64 P`, exact stops.
+//! From moves to path segments: `G64 Q` merging, spline fits of CAM chords, corner blending
+//! within `G64 P`, exact stops.
 //!
-//! Owns the two streaming stages that turn [`Move`]s into [`Segment`]s with a global path
+//! Owns the streaming stages that turn [`Move`]s into [`Segment`]s with a global path
 //! parameter s: the merger (a run of lines whose interior points stay within Q of the chord
-//! becomes one line, as LinuxCNC's naive-CAM detector) and the blender (line–line corners get a
-//! G2 quartic Bézier, `geom.rs`, sized so its midpoint stays within P of the corner and using at
-//! most half of either line; `G61`, non-tangent corners at rapids and non-tangent corners
-//! involving arcs stop exactly; tangent joins pass without stopping, rapids included: a raster
-//! row of G1 runs and G0 hops along one line is one motion whose feed cap changes, as in
-//! LinuxCNC's trajectory planner, which blends rapids under G64 too). Each stage holds at most one run or move, so
-//! memory does not grow with the program. Does not know limits or time.
+//! becomes one line, as LinuxCNC's naive-CAM detector), the fit of runs of short lines
+//! (`fit.rs`) and the blender. Line–line corners get a G2 quartic Bézier (`geom.rs`) sized so
+//! its midpoint stays within P of the corner; corners next to an arc, and tangent joins where
+//! the curvature steps (line → tangent arc), get a G2 quintic Hermite blend (`geom.rs`) shrunk
+//! until its sampled distance to the path it cuts off is within P. Every blend uses at most
+//! half of either neighbour. `G61`, non-tangent corners at rapids, and corners where no blend
+//! fits stop exactly; tangent joins pass without stopping, rapids included: a raster row of G1
+//! runs and G0 hops along one line is one motion whose feed cap changes, as in LinuxCNC's
+//! trajectory planner, which blends rapids under G64 too. Each stage holds at most one run or
+//! move, so memory does not grow with the program. Does not know limits or time.
 
 use std::collections::VecDeque;
 
@@ -34,6 +38,15 @@ const RAPID_FEED_STEP: f64 = 0.2;
 
 /// Direction change (rad) below which a join counts as tangent.
 const TANGENT: f64 = 1e-6;
+
+/// Step of p″ (1/mm: a radius of 1 km) below which a tangent join next to an arc is left
+/// as it is (an arc split in two).
+const CURVATURE_STEP: f64 = 1e-6;
+/// Share of `G64 P` an arc blend's sampled deviation may reach: the samples can miss the
+/// peak between them by a little.
+const BLEND_MARGIN: f64 = 0.9;
+/// Samples of an arc blend's deviation (intervals over its length).
+const BLEND_SAMPLES: usize = 32;
 
 /// Longest run of lines fitted as one spline (bounds the work and the latency of a fit; a
 /// run cut here is blended at the cut like any corner).
@@ -603,6 +616,20 @@ impl PathBuilder {
         // envelope decelerates to the lower cap before it (LinuxCNC's TP blends rapids too).
         let gentle = prev.feed.min(next.feed) >= RAPID_FEED_STEP * prev.feed.max(next.feed);
         if turn < TANGENT && !exact_stop && (gentle || !(prev.rapid || next.rapid)) {
+            // A curvature step (line → tangent arc, arcs of different radii) becomes a ramp
+            // of curvature within `G64 P`; where none fits, the planner caps the speed at the
+            // step instead (`planner.rs`).
+            let arcs = prev.kind == SegmentKind::Arc || next.kind == SegmentKind::Arc;
+            let tol = self.tolerance(&prev);
+            if arcs
+                && !(prev.rapid || next.rapid)
+                && tol > 0.0
+                && curvature_step(&prev, &next) > CURVATURE_STEP
+                && let Some(blend) = self.arc_blend(&prev, &next, tol)
+            {
+                self.emit_blended(prev, trim, blend, next);
+                return;
+            }
             self.emit(&prev, trim, prev.len, None);
             self.pending = Some((next, 0.0));
             return;
@@ -613,10 +640,19 @@ impl PathBuilder {
             return;
         }
         let tol = self.tolerance(&prev);
-        let lines = prev.kind == SegmentKind::Line && next.kind == SegmentKind::Line;
-        if !lines || tol <= 0.0 {
+        if tol <= 0.0 {
             self.emit(&prev, trim, prev.len, Some(0.0));
             self.pending = Some((next, 0.0));
+            return;
+        }
+        if prev.kind != SegmentKind::Line || next.kind != SegmentKind::Line {
+            // Next to an arc: a quintic G2 blend, or an exact stop where none fits.
+            if let Some(blend) = self.arc_blend(&prev, &next, tol) {
+                self.emit_blended(prev, trim, blend, next);
+            } else {
+                self.emit(&prev, trim, prev.len, Some(0.0));
+                self.pending = Some((next, 0.0));
+            }
             return;
         }
         // Blend size: midpoint deviation 3d/16·|u₂ − u₁| ≤ ε in position and in orientation
@@ -666,6 +702,96 @@ impl PathBuilder {
         self.pending = Some((next, d));
     }
 
+    /// Emits `prev` up to the blend's cut, then the blend; `next` waits, its first d cut.
+    fn emit_blended(&mut self, prev: Prim, trim: f64, (d, blend): (f64, Prim), next: Prim) {
+        self.emit(&prev, trim, prev.len - d, None);
+        self.emit(&blend, 0.0, blend.len, None);
+        self.pending = Some((next, d));
+    }
+
+    /// The quintic G2 blend of the corner between `prev` and `next` when one of them is an arc
+    /// (`geom.rs`), and its cut d: cut points σ = d before the corner and d after it (d ≤ half
+    /// of either), the quintic Hermite of their jets, d shrunk until the blend's sampled
+    /// distance to the cut-away path is within `BLEND_MARGIN` of `tol` (and of the
+    /// orientation tolerance). `None` if no blend with d of at least 1 nm fits.
+    fn arc_blend(&self, prev: &Prim, next: &Prim, tol: f64) -> Option<(f64, Prim)> {
+        let (a, b) = (prev.shape.eval(prev.len), next.shape.eval(0.0));
+        let du = b.d1 - a.d1;
+        let dp = du.fixed_rows::<3>(0).norm();
+        let da = du.fixed_rows::<3>(3).norm();
+        let dk = (b.d2 - a.d2).fixed_rows::<3>(0).norm();
+        let ot = self.orientation_tolerance;
+        // First guess: the quartic's midpoint rule for the turn (`geom.rs`), and for the
+        // curvature step the quintic ramp's largest error, 0.0107·Δκ·d² (the interpolant of
+        // ξ²·H(ξ) on [−1, 1] strays by at most 0.0215 of its end value).
+        let mut d = (prev.len * 0.5).min(next.len * 0.5);
+        if dp > 0.0 {
+            d = d.min(16.0 * tol / (3.0 * dp));
+        }
+        if da > 0.0 {
+            d = d.min(16.0 * ot / (3.0 * da));
+        }
+        if dk > 0.0 {
+            d = d.min((tol / (0.0107 * dk)).sqrt());
+        }
+        for _ in 0..12 {
+            if d <= 1e-6 {
+                return None;
+            }
+            let (a, b) = (prev.shape.eval(prev.len - d), next.shape.eval(d));
+            // σ-length: 2d first, then stretched until the speed |p′| nowhere exceeds 1 (the
+            // neighbours' speed at the cut points), so the blend's feed cap does not dip below
+            // theirs; a dip shorter than the jerk filter's window was overshot and repaired.
+            let mut h = 2.0 * d;
+            let mut shape = Shape::hermite5(&a, &b, h);
+            let mut speed = max_speed(&shape, h);
+            for _ in 0..4 {
+                if speed <= 1.0 {
+                    break;
+                }
+                h *= speed;
+                shape = Shape::hermite5(&a, &b, h);
+                speed = max_speed(&shape, h);
+            }
+            if let Shape::Quintic { speed: bound, .. } = &mut shape {
+                *bound = speed.max(1.0);
+            }
+            let (ep, ea) = blend_deviation(&shape, h, d, prev, next);
+            let fp = if ep > 0.0 {
+                BLEND_MARGIN * tol / ep
+            } else {
+                1.0
+            };
+            let fa = if ea > 0.0 {
+                BLEND_MARGIN * ot / ea
+            } else {
+                1.0
+            };
+            let f = fp.min(fa);
+            if f >= 1.0 {
+                let blend = Prim {
+                    shape,
+                    kind: SegmentKind::Blend,
+                    len: h,
+                    end: shape.eval(h).x,
+                    feed: prev.feed.min(next.feed),
+                    ang_feed: prev.ang_feed.min(next.ang_feed),
+                    rapid: false,
+                    corner: prev.corner,
+                    line: next.line,
+                    moves: (prev.moves.0, next.moves.1),
+                    dwell: None,
+                    coarse: false,
+                };
+                return Some((d, blend));
+            }
+            // The error grows like d at a turn and like d² at a curvature step: scaling d by
+            // the ratio converges from above in a few rounds either way.
+            d *= f.clamp(0.25, 0.95);
+        }
+        None
+    }
+
     fn stop_pending(&mut self, dwell: f64) {
         self.flush_fit();
         if let Some((prev, trim)) = self.pending.take() {
@@ -702,12 +828,10 @@ impl PathBuilder {
     /// Emits σ ∈ [from, to] of `p` as a segment.
     fn emit(&mut self, p: &Prim, from: f64, to: f64, stop: Option<f64>) {
         let len = (to - from).max(0.0);
-        let shape = match p.shape {
-            Shape::Line { c0, d } => Shape::Line {
-                c0: c0 + d * from,
-                d,
-            },
-            Shape::Helix { .. } | Shape::Bezier { .. } | Shape::Cubic { .. } => p.shape, // never trimmed
+        let shape = if from > 0.0 {
+            p.shape.trimmed(from)
+        } else {
+            p.shape
         };
         let stop = match (stop, p.dwell) {
             (Some(a), Some(b)) => Some(a + b),
@@ -734,6 +858,68 @@ fn mergeable(m: &Move) -> bool {
     matches!(m.kind, MoveKind::Line { .. })
         && matches!(m.feed, Feed::PerMinute(_))
         && matches!(m.corner, Corner::Blend { merge, .. } if merge > 0.0)
+}
+
+/// Step of the TCP's σ-curvature vector p″ at the join of `prev` and `next` (1/mm).
+fn curvature_step(prev: &Prim, next: &Prim) -> f64 {
+    (next.shape.eval(0.0).d2 - prev.shape.eval(prev.len).d2)
+        .fixed_rows::<3>(0)
+        .norm()
+}
+
+/// Largest sampled TCP speed |p′| of a quintic blend over σ ∈ [0, h], ends included.
+fn max_speed(blend: &Shape, h: f64) -> f64 {
+    (0..=BLEND_SAMPLES)
+        .map(|i| {
+            let d1 = blend.eval(h * i as f64 / BLEND_SAMPLES as f64).d1;
+            d1.fixed_rows::<3>(0).norm()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Largest sampled distance (position, mm; orientation, rad) of a quintic blend over σ ∈
+/// [0, h] from the path it replaces: the last d of `prev` and the first d of `next`. Each
+/// sample is projected on both pieces by Newton steps from the point at the same share of
+/// the way.
+fn blend_deviation(blend: &Shape, h: f64, d: f64, prev: &Prim, next: &Prim) -> (f64, f64) {
+    let pos = |v: &V6| -> Vec3 { v.fixed_rows::<3>(0).into_owned() };
+    let project = |shape: &Shape, lo: f64, hi: f64, x: &Vec3, mut s: f64| -> (f64, V6) {
+        for _ in 0..4 {
+            let j = shape.eval(s);
+            let r = pos(&j.x) - x;
+            let t = pos(&j.d1);
+            let fp = t.norm_squared() + r.dot(&pos(&j.d2));
+            if fp <= 0.0 {
+                break;
+            }
+            s = (s - r.dot(&t) / fp).clamp(lo, hi);
+        }
+        let p = shape.eval(s).x;
+        ((pos(&p) - x).norm(), p)
+    };
+    let (mut ep, mut ea) = (0.0f64, 0.0f64);
+    for i in 1..BLEND_SAMPLES {
+        let share = i as f64 / BLEND_SAMPLES as f64;
+        let x = blend.eval(h * share).x;
+        let xp = pos(&x);
+        let along = (2.0 * share - 1.0) * d; // path length from the corner, as a first guess
+        let on_prev = project(
+            &prev.shape,
+            prev.len - d,
+            prev.len,
+            &xp,
+            (prev.len + along).min(prev.len),
+        );
+        let on_next = project(&next.shape, 0.0, d, &xp, along.max(0.0));
+        let (dist, p) = if on_prev.0 <= on_next.0 {
+            on_prev
+        } else {
+            on_next
+        };
+        ep = ep.max(dist);
+        ea = ea.max((x - p).fixed_rows::<3>(3).norm());
+    }
+    (ep, ea)
 }
 
 /// Angle between two 6-D directions.

@@ -483,7 +483,7 @@ impl<'k> Planner<'k> {
             }
         }
         let p1 = match seg.shape {
-            Shape::Cubic { speed, .. } => speed,
+            Shape::Cubic { speed, .. } | Shape::Quintic { speed, .. } => speed,
             _ => jet.d1.fixed_rows::<3>(0).norm(),
         };
         if p1 > 0.0 {
@@ -619,7 +619,8 @@ impl<'k> Planner<'k> {
                 || self.segs.iter().rev().nth(1).map(|g| g.kind) == Some(SegmentKind::Arc))
         {
             // A join without a stop: cap the speed so that the step of q″·ṡ² (a curvature
-            // step, e.g. line → tangent arc) is at most J·servo period, a bounded discrete jerk.
+            // step left unblended, e.g. line → tangent arc under `G64 P0`) is at most
+            // J·servo period, a bounded discrete jerk. A blended join is C² and needs none.
             let (_, ex, _) = self.point(&seg, seg.s0)?;
             let prev = self.extra[self.extra.len() - 1];
             let close = |a: &Joints, b: &Joints| (a - b).amax() <= 1e-9 * (1.0 + a.amax());

@@ -253,8 +253,71 @@ fn dense_run() -> impl Strategy<Value = Vec<Move>> {
         })
 }
 
+/// CAM-like chains of lines and arcs (R 0.5–30 mm, 10–300°, either sense, a few helical),
+/// each entered tangentially or after a kink of up to 60°, coordinates rounded to 1 µm like
+/// post-processor output: every join is blended (quintic next to arcs) or stopped.
+fn line_arc_chain() -> impl Strategy<Value = Vec<Move>> {
+    const Z: f64 = -560.0;
+    let step = (
+        any::<bool>(),
+        0.2f64..20.0,
+        0.5f64..30.0,
+        10.0f64..300.0,
+        any::<bool>(),
+        prop_oneof![Just(0.0), -1.0f64..1.0],
+        prop_oneof![Just(0.0), -60.0f64..60.0],
+    );
+    (
+        prop::collection::vec(step, 2..8),
+        0.002f64..0.1,
+        600.0f64..9000.0,
+    )
+        .prop_map(|(steps, tol, f)| {
+            let round = |v: f64| (v * 1000.0).round() / 1000.0;
+            let (mut x, mut y, mut z, mut heading) = (0.0f64, 0.0f64, Z, 0.0f64);
+            let mut moves = Vec::with_capacity(steps.len());
+            for (i, (is_arc, len, r, sweep, ccw, dz, kink)) in steps.into_iter().enumerate() {
+                heading += kink.to_radians();
+                let line = i as u32 + 1;
+                if is_arc {
+                    let sign = if ccw { 1.0 } else { -1.0 };
+                    let (cx, cy) = (x - sign * r * heading.sin(), y + sign * r * heading.cos());
+                    let phi = sign * sweep.to_radians();
+                    let (rx, ry) = (x - cx, y - cy);
+                    let (s, c) = phi.sin_cos();
+                    x = round(cx + rx * c - ry * s);
+                    y = round(cy + rx * s + ry * c);
+                    z = round(z + dz);
+                    heading += phi;
+                    let m = arc(
+                        p(x, y, z, 0.0, 0.0, 0.0),
+                        [round(cx), round(cy), Z],
+                        ccw,
+                        1,
+                        f,
+                        line,
+                    );
+                    moves.push(g64(m, tol, 0.0));
+                } else {
+                    x = round(x + len * heading.cos());
+                    y = round(y + len * heading.sin());
+                    moves.push(g64(g1(p(x, y, z, 0.0, 0.0, 0.0), f, line), tol, 0.0));
+                }
+            }
+            moves
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+    #[test]
+    fn random_line_arc_chains_never_break_a_limit_or_the_tolerance(moves in line_arc_chain()) {
+        let (plan, rep) = run(&moves);
+        let tol = moves.iter().map(|m| match m.corner { Corner::Blend { tolerance: Some(t), .. } => t, _ => 0.0 }).fold(1e-4, f64::max);
+        assert_clean("random line–arc chain", &plan, &rep, tol);
+        prop_assert_eq!(plan.stats.unrepaired, 0);
+    }
+
     #[test]
     fn random_dense_cam_never_breaks_a_limit_or_the_tolerance(moves in dense_run()) {
         let start = p(0.0, 0.0, -560.0, 0.0, 0.0, 0.0);

@@ -365,3 +365,112 @@ fn rapid_plunging_tangentially_into_a_slow_feed() {
         figures("plunge", &plan, &rep)
     );
 }
+
+/// A profile of lines and arcs, tangent and not: a G2 quintic blend at every join within
+/// `G64 P`, so the TCP never stops between the first move and the last.
+#[test]
+fn arcs_and_lines_blend_without_stopping() {
+    let r = 34f64.sqrt();
+    let profile = |tol: f64| {
+        vec![
+            g64(g1(p(40.0, 0.0, Z, 0.0, 0.0, 0.0), 3000.0, 1), tol, 0.0),
+            // Tangent quarter arc R5 (a curvature step at either end).
+            g64(
+                arc(
+                    p(45.0, 5.0, Z, 0.0, 0.0, 0.0),
+                    [40.0, 5.0, Z],
+                    true,
+                    1,
+                    3000.0,
+                    2,
+                ),
+                tol,
+                0.0,
+            ),
+            g64(g1(p(45.0, 30.0, Z, 0.0, 0.0, 0.0), 3000.0, 3), tol, 0.0),
+            // An arc entered 31° off the line's direction, left tangentially.
+            g64(
+                arc(
+                    p(50.0 + r, 33.0, Z, 0.0, 0.0, 0.0),
+                    [50.0, 33.0, Z],
+                    false,
+                    1,
+                    3000.0,
+                    4,
+                ),
+                tol,
+                0.0,
+            ),
+            g64(g1(p(50.0 + r, 10.0, Z, 0.0, 0.0, 0.0), 3000.0, 5), tol, 0.0),
+            g64(g1(p(0.0, 10.0, Z, 0.0, 0.0, 0.0), 3000.0, 6), tol, 0.0),
+        ]
+    };
+    let mut durations = Vec::new();
+    for tol in [0.01, 0.05] {
+        let name = format!("arcs and lines G64 P{tol}");
+        let (plan, rep) = run(&profile(tol));
+        assert_clean(&name, &plan, &rep, tol);
+        let n = plan.knots.len();
+        let still = plan.knots[20..n - 20]
+            .iter()
+            .filter(|k| k.sd < 1e-6)
+            .count();
+        assert_eq!(still, 0, "{}", figures(&name, &plan, &rep));
+        durations.push(plan.stats.duration_s);
+    }
+    let exact: Vec<Move> = profile(0.01).into_iter().map(g61).collect();
+    let (stop, rep) = run(&exact);
+    assert_clean("arcs and lines G61", &stop, &rep, 1e-4);
+    assert!(
+        durations[0] < stop.stats.duration_s && durations[1] < durations[0],
+        "G64 P0.01 {} s, P0.05 {} s, G61 {} s",
+        durations[0],
+        durations[1],
+        stop.stats.duration_s
+    );
+}
+
+/// A serpentine of tangent half-circles R2 turning alternately left and right: the
+/// curvature flips by 1/mm at every join, which a quintic blend ramps within `G64 P`.
+/// Unblended (`G64 P0`) the planner caps the speed at each step instead. The flip of the
+/// centripetal acceleration (±1 250 mm/s² at 50 mm/s) within a ramp of 2 mm holds the
+/// speed near 30 mm/s under the jerk limit, which the jerk-free bound ignores (0.59).
+#[test]
+fn serpentine_of_tangent_arcs() {
+    let program = |tol: f64| {
+        let mut moves = vec![g64(
+            g1(p(10.0, -2.0, Z, 0.0, 0.0, 0.0), 3000.0, 1),
+            tol,
+            0.0,
+        )];
+        for i in 0..10 {
+            let y = 4.0 * i as f64;
+            let centre = [10.0, y, Z];
+            let m = arc(
+                p(10.0, y + 2.0, Z, 0.0, 0.0, 0.0),
+                centre,
+                i % 2 == 0,
+                1,
+                3000.0,
+                i + 2,
+            );
+            moves.push(g64(m, tol, 0.0));
+        }
+        moves.push(g64(
+            g1(p(0.0, 38.0, Z, 0.0, 0.0, 0.0), 3000.0, 12),
+            tol,
+            0.0,
+        ));
+        moves
+    };
+    let (plan, rep) = run(&program(0.01));
+    assert_clean("serpentine G64 P0.01", &plan, &rep, 0.01);
+    let (raw, rep_raw) = run(&program(0.0));
+    assert_clean("serpentine G64 P0", &raw, &rep_raw, 1e-4);
+    assert!(
+        plan.stats.efficiency() >= 0.55 && plan.stats.duration_s < 0.8 * raw.stats.duration_s,
+        "{} / unblended {} s",
+        figures("serpentine", &plan, &rep),
+        raw.stats.duration_s
+    );
+}
