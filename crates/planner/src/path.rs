@@ -45,6 +45,10 @@ const CURVATURE_STEP: f64 = 1e-6;
 /// Share of `G64 P` an arc blend's sampled deviation may reach: the samples can miss the
 /// peak between them by a little.
 const BLEND_MARGIN: f64 = 0.9;
+/// Moves shorter than this share of `G64 P` are cut out by the blend around them (`corner`).
+const ABSORB: f64 = 0.1;
+/// Most moves held for one such blend.
+const MAX_ABSORBED: usize = 8;
 /// Samples of an arc blend's deviation (intervals over its length).
 const BLEND_SAMPLES: usize = 32;
 
@@ -333,6 +337,9 @@ pub(crate) struct PathBuilder {
     cart_accel: f64,
     /// The move whose end corner is not decided yet, and how much of its start a blend took.
     pending: Option<(Prim, f64)>,
+    /// Moves after the pending one too short to blend around (`ABSORB`), held until the next
+    /// corner: a blend from the pending move to the next one may cut them out.
+    absorbed: Vec<Prim>,
     /// Global s of the next emitted segment.
     s: f64,
     pub out: VecDeque<Segment>,
@@ -359,6 +366,7 @@ impl PathBuilder {
             run: Vec::new(),
             run_start: vec6(start),
             pending: None,
+            absorbed: Vec::new(),
             s: 0.0,
             out: VecDeque::new(),
         }
@@ -592,8 +600,63 @@ impl PathBuilder {
         }
     }
 
-    /// Decides the corner between the pending move and `next`, emits the pending move.
+    /// Takes the next primitive for the corner decision. A move shorter than `ABSORB` of the
+    /// tolerance (CAM output's 0.3 µm lines and arcs between two arcs) would confine the blends
+    /// on either side to half of itself, with a curvature that all but stops the machine
+    /// there; it is held instead, and the blend from the move before it to the move after it
+    /// cuts it out (within the tolerance less its length). Where no such blend fits, the held
+    /// moves are planned as they are.
     fn corner(&mut self, next: Prim) {
+        if next.len <= 0.0 {
+            return;
+        }
+        let held: f64 = self.absorbed.iter().map(|p| p.len).sum();
+        if let Some((prev, _)) = &self.pending
+            && self.absorbed.len() < MAX_ABSORBED
+            && self.absorbable(prev, &next, held + next.len)
+        {
+            self.absorbed.push(next);
+            return;
+        }
+        if self.absorbed.is_empty() {
+            return self.decide(next);
+        }
+        if let Some((prev, trim)) = self.pending.take() {
+            let tol = self.tolerance(&prev) - held;
+            if self.absorbable(&prev, &next, held)
+                && let Some(blend) = self.arc_blend(&prev, &next, tol)
+            {
+                self.absorbed.clear();
+                self.emit_blended(prev, trim, blend, next);
+                return;
+            }
+            self.pending = Some((prev, trim));
+        }
+        self.release_absorbed();
+        self.decide(next);
+    }
+
+    /// Plans the held moves as they are.
+    fn release_absorbed(&mut self) {
+        for p in std::mem::take(&mut self.absorbed) {
+            self.decide(p);
+        }
+    }
+
+    /// Whether a blend from `prev` may cut out held moves of total length `held` before
+    /// `next`: both blended under `G64` with a tolerance, neither a rapid nor a dwell.
+    fn absorbable(&self, prev: &Prim, next: &Prim, held: f64) -> bool {
+        let tol = self.tolerance(prev).min(self.tolerance(next));
+        held < ABSORB * tol
+            && !(prev.rapid || next.rapid)
+            && prev.dwell.is_none()
+            && next.dwell.is_none()
+            && matches!(prev.kind, SegmentKind::Line | SegmentKind::Arc)
+            && matches!(next.kind, SegmentKind::Line | SegmentKind::Arc)
+    }
+
+    /// Decides the corner between the pending move and `next`, emits the pending move.
+    fn decide(&mut self, next: Prim) {
         if next.len <= 0.0 {
             return;
         }
@@ -745,11 +808,12 @@ impl PathBuilder {
             let mut h = 2.0 * d;
             let mut shape = Shape::hermite5(&a, &b, h);
             let mut speed = max_speed(&shape, h);
-            for _ in 0..4 {
+            for _ in 0..8 {
                 if speed <= 1.0 {
                     break;
                 }
-                h *= speed;
+                // Overstretched a little: h·speed alone approached 1 from above.
+                h *= 1.0 + 1.5 * (speed - 1.0);
                 shape = Shape::hermite5(&a, &b, h);
                 speed = max_speed(&shape, h);
             }
@@ -794,6 +858,7 @@ impl PathBuilder {
 
     fn stop_pending(&mut self, dwell: f64) {
         self.flush_fit();
+        self.release_absorbed();
         if let Some((prev, trim)) = self.pending.take() {
             self.emit(&prev, trim, prev.len, Some(dwell));
         } else if dwell > 0.0 {

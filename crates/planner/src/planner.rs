@@ -43,6 +43,11 @@ use crate::topp::{CART, GridPoint, Topp, Variant, erode, interval_time};
 /// corner-dense programs 6–13 %), tiger and tball-pocket 2–3 % slower, no limit broken; 0.7
 /// gained more on corners but repaired 25 % more windows of la_peinture.
 const GEOMETRIC_JERK_SHARE: f64 = 0.5;
+/// Tolerance of the knots' feed check on the margin-scaled feed: the profile cruises at that
+/// cap, and a blend's |p′| between the samples of its speed bound exceeds the bound by up to
+/// 2·10⁻⁷ (each such knot cost a repair that lowered the stretch by 15 %); the margin keeps
+/// 10⁻³ to the programmed feed.
+const FEED_SLACK: f64 = 1.0 + 1e-5;
 /// Smallest repair cap on ṡ²: 10⁻³ of the point's own caps (3 % of its speed), so a repair
 /// that cannot converge slows a stretch down but never freezes it (it is counted instead).
 fn floor(p: &GridPoint) -> f64 {
@@ -1094,9 +1099,9 @@ impl<'k> Planner<'k> {
         let feed = p1.norm() * v;
         let inv = &self.inv;
         let mv = self.cfg.velocity_margin;
-        let mut r: f64 = feed / seg.feed / mv;
+        let mut r: f64 = feed / seg.feed / (mv * FEED_SLACK);
         if seg.ang_feed.is_finite() {
-            r = r.max(wd.norm() / seg.ang_feed / mv);
+            r = r.max(wd.norm() / seg.ang_feed / (mv * FEED_SLACK));
         }
         for k in 0..3 {
             r = r.max(wd[k].abs() * inv.angular_velocity);

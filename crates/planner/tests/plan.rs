@@ -253,14 +253,16 @@ fn dense_run() -> impl Strategy<Value = Vec<Move>> {
         })
 }
 
-/// CAM-like chains of lines and arcs (R 0.5–30 mm, 10–300°, either sense, a few helical),
-/// each entered tangentially or after a kink of up to 60°, coordinates rounded to 1 µm like
-/// post-processor output: every join is blended (quintic next to arcs) or stopped.
+/// CAM-like chains of lines (some under 2 µm) and arcs (R 0.5–30 mm, 10–300°, either sense,
+/// a few helical), each entered tangentially or after a kink of up to 60°, coordinates
+/// rounded to 1 µm like post-processor output: every join is blended (quintic next to arcs)
+/// or stopped.
 fn line_arc_chain() -> impl Strategy<Value = Vec<Move>> {
     const Z: f64 = -560.0;
     let step = (
         any::<bool>(),
-        0.2f64..20.0,
+        // Lines of CAM output, and its sub-micrometre ones between arcs.
+        prop_oneof![4 => 0.2f64..20.0, 1 => 0.0002f64..0.002],
         0.5f64..30.0,
         10.0f64..300.0,
         any::<bool>(),

@@ -474,3 +474,50 @@ fn serpentine_of_tangent_arcs() {
         raw.stats.duration_s
     );
 }
+
+/// CAM output's sub-micrometre moves between two arcs (here a 0.3 µm line turned 5°) are cut
+/// out by one blend from arc to arc: blends confined to half of such a move would all but
+/// stop the machine there.
+#[test]
+fn micro_moves_between_arcs_are_cut_out_by_the_blend() {
+    let (mx, my) = (20.0 + 0.0003 * 5f64.to_radians().sin(), 10.0 + 0.0003);
+    let moves: Vec<Move> = [
+        g1(p(10.0, 0.0, Z, 0.0, 0.0, 0.0), 1200.0, 1),
+        arc(
+            p(20.0, 10.0, Z, 0.0, 0.0, 0.0),
+            [10.0, 10.0, Z],
+            true,
+            1,
+            1200.0,
+            2,
+        ),
+        g1(p(mx, my, Z, 0.0, 0.0, 0.0), 1200.0, 3),
+        arc(
+            p(mx + 10.0, my + 10.0, Z, 0.0, 0.0, 0.0),
+            [mx + 10.0, my, Z],
+            false,
+            1,
+            1200.0,
+            4,
+        ),
+        g1(p(40.0, my + 10.0, Z, 0.0, 0.0, 0.0), 1200.0, 5),
+    ]
+    .into_iter()
+    .map(|m| g64(m, 0.01, 0.0))
+    .collect();
+    let (plan, rep) = run(&moves);
+    assert_clean("micro move between arcs", &plan, &rep, 0.01);
+    let near = |k: &planner::Knot| (k.tcp.pos.x - 20.0).hypot(k.tcp.pos.y - 10.0) < 1.0;
+    let slowest = plan
+        .knots
+        .iter()
+        .filter(|k| near(k))
+        .map(|k| k.feed)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        slowest > 10.0,
+        "{} mm/s at the micro move: {}",
+        slowest,
+        figures("micro move", &plan, &rep)
+    );
+}
