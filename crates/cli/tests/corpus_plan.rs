@@ -25,6 +25,8 @@ const PROGRAMS: &[(&str, f64, f64)] = &[
     // Arcs joined to arcs and lines, tangent to CAM rounding or not: quintic blends.
     ("tinyg/birthday.nc", 0.01, 0.80),
     ("ugs/test_files/arc_rword_test.gcode", 0.01, 0.88),
+    // Arcs with 0.3 µm lines and arcs between them (cut out by the blends around them).
+    ("pygcode/linuxcnc/Alien.tap", 0.01, 0.90),
     // G64 P0.1 Q0.01 (mm): merged CAM points, then blended or fitted.
     ("linuxcnc-tp-nc_files/performance/LHchips4.ngc", 0.11, 0.25),
 ];

@@ -49,12 +49,16 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - Arc joins are blended (0.49 → 0.68 on a corpus program of 4 335 arcs, `communicator.nc`;
-//!   0.62 → 0.85 on another), but a corner or a curvature step within 0.01 mm still caps the
-//!   speed under the jerk limit: a serpentine of tangent half-circles R2 flips the centripetal
-//!   acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and runs at 0.59 of the
-//!   jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`) keep the cap at which
-//!   the step of q″·ṡ² is ≤ J × servo period.
+//! - Arc joins are blended: on 52 corpus CAM programs Σbound/Σduration went 0.81 → 0.87
+//!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70; `birthday.nc` 0.62 → 0.87; `Alien.tap`,
+//!   arcs with 0.3 µm moves between them, 0.85 → 0.95). A corner or a curvature step within
+//!   0.01 mm still caps the speed under the jerk limit: a serpentine of tangent half-circles
+//!   R2 flips the centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and
+//!   runs at 0.59 of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`)
+//!   keep the cap at which the step of q″·ṡ² is ≤ J × servo period. A 90° corner between a
+//!   plunge and an arc is blended like a line corner, at a crawl (notes-planning.md §6), and
+//!   can take a little longer than the exact stop it replaced (+2 % on a FreeCAD test
+//!   program of four such corners).
 //! - Dense CAM chords of smooth curves are fitted (`fit.rs`) and run near the bound (0.90 on
 //!   the test's 0.25 mm sine, 0.96–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
 //!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip
