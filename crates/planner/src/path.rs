@@ -772,9 +772,10 @@ impl PathBuilder {
         self.pending = Some((next, d));
     }
 
-    /// The quintic G2 blend of the corner between `prev` and `next` when one of them is an arc
-    /// (`geom.rs`), and its cut d: cut points σ = d before the corner and d after it (d ≤ half
-    /// of either), the quintic Hermite of their jets, d shrunk until the blend's sampled
+    /// The quintic G2 blend of the corner between `prev` and `next` (next to an arc, or across
+    /// held moves, `corner`; `geom.rs`), and its cut d: cut points σ = d before the corner and
+    /// d after it (d ≤ half of either), the quintic Hermite of their jets, d shrunk until the
+    /// blend's sampled
     /// distance to the cut-away path is within `BLEND_MARGIN` of `tol` (and of the
     /// orientation tolerance). `None` if no blend with d of at least 1 nm fits.
     fn arc_blend(&self, prev: &Prim, next: &Prim, tol: f64) -> Option<(f64, Prim)> {
