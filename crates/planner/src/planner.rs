@@ -202,6 +202,24 @@ struct Bad {
     jerk: bool,
 }
 
+/// Knots between two saved states of a window's knot pass: a repair round resumes from the
+/// last one before its first changed raw piece instead of from the window's start.
+const CHECKPOINT_KNOTS: u64 = 256;
+
+/// The knot pass's state before the knot `knot` (what a repair round resumes from: the knots
+/// before it depend only on raw pieces the round did not change, so they would come out
+/// bit-identical).
+#[derive(Debug, Clone, Copy)]
+struct Checkpoint {
+    knot: u64,
+    prev: Option<Prev>,
+    pending: usize,
+    bad: usize,
+    past_commit: bool,
+    knot_commit: u64,
+    prev_commit: Option<Prev>,
+}
+
 /// The previous knot's accelerations, for the jerk check.
 #[derive(Debug, Clone, Copy)]
 struct Prev {
@@ -739,6 +757,14 @@ impl<'k> Planner<'k> {
         let mut commit;
         let mut knot_commit;
         let mut prev_commit;
+        let mut past_commit;
+        // A repair round's envelope differs from the last round's from some raw piece on (a
+        // lowered cap and the deceleration into it); the knots before that piece are the
+        // last round's. Resuming there rather than at the window's start: tball-pocket (slow
+        // long windows, 50 000 knots each) computed 4.2 knots per committed one.
+        let mut checkpoints: Vec<Checkpoint> = Vec::new();
+        let (mut old_x, mut old_u) = (Vec::new(), Vec::new());
+        let mut piece_t = Vec::with_capacity(n);
         loop {
             if resolve {
                 self.topp.solve(&self.grid[w0..], variant, self.x0);
@@ -747,7 +773,9 @@ impl<'k> Planner<'k> {
             // Raw profile of the whole window; knots are checked up to T past the commit point
             // (their filter window reaches back into raw committed now) but only emitted up to it.
             commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
+            piece_t.clear();
             for i in 0..n - 1 {
+                piece_t.push(self.raw.t_end);
                 let delta = self.grid[w0 + i + 1].s - self.grid[w0 + i].s;
                 let (xa, xb) = (self.topp.x[i], self.topp.x[i + 1]);
                 let mut dt = interval_time(delta, xa, xb);
@@ -769,15 +797,56 @@ impl<'k> Planner<'k> {
             } else {
                 (t_commit + w).min(self.raw.t_end)
             };
-            self.pending.clear();
-            bad.clear();
-            knot_commit = self.next_knot;
-            prev_commit = self.prev;
-            let mut past_commit = false;
+            let start = Checkpoint {
+                knot: knot0,
+                prev: prev0,
+                pending: 0,
+                bad: 0,
+                past_commit: false,
+                knot_commit: knot0,
+                prev_commit: prev0,
+            };
+            let cp = if round == 0 {
+                checkpoints.clear();
+                start
+            } else {
+                // Piece i is (x_i, x_i+1, u_i): the first that changed, and when it starts.
+                let x = &self.topp.x;
+                let changed = (0..n - 1)
+                    .find(|&i| {
+                        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+                        !(same(old_u[i], self.topp.u[i]) && same(old_x[i + 1], x[i + 1]))
+                    })
+                    .map_or(f64::INFINITY, |i| piece_t[i]);
+                let period = self.cfg.knot_period;
+                let k = checkpoints.partition_point(|c| (c.knot as f64 * period) < changed);
+                checkpoints.truncate(k.max(1));
+                checkpoints.last().copied().unwrap_or(start)
+            };
+            self.next_knot = cp.knot;
+            self.prev = cp.prev;
+            self.pending.truncate(cp.pending);
+            bad.truncate(cp.bad);
+            past_commit = cp.past_commit;
+            knot_commit = cp.knot_commit;
+            prev_commit = cp.prev_commit;
             loop {
                 let t = self.next_knot as f64 * self.cfg.knot_period;
                 if t > t_check {
                     break;
+                }
+                if (self.next_knot - knot0) % CHECKPOINT_KNOTS == 0
+                    && checkpoints.last().is_none_or(|c| c.knot < self.next_knot)
+                {
+                    checkpoints.push(Checkpoint {
+                        knot: self.next_knot,
+                        prev: self.prev,
+                        pending: self.pending.len(),
+                        bad: bad.len(),
+                        past_commit,
+                        knot_commit,
+                        prev_commit,
+                    });
                 }
                 if t > t_commit && !past_commit {
                     // The state after the last committed knot (kept once, not per knot).
@@ -881,9 +950,9 @@ impl<'k> Planner<'k> {
                     }
                 }
             }
+            old_x.clone_from(&self.topp.x);
+            old_u.clone_from(&self.topp.u);
             self.raw.truncate(len0, t_end0, s_end0);
-            self.next_knot = knot0;
-            self.prev = prev0;
         }
         self.raw.truncate(commit.0, commit.1, commit.2);
         self.next_knot = knot_commit;
