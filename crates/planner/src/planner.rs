@@ -765,9 +765,12 @@ impl<'k> Planner<'k> {
         let mut checkpoints: Vec<Checkpoint> = Vec::new();
         let (mut old_x, mut old_u) = (Vec::new(), Vec::new());
         let mut piece_t = Vec::with_capacity(n);
+        // The points whose caps changed since the last solve (all of them after `erode`).
+        let mut dirty = 0..n;
         loop {
             if resolve {
-                self.topp.solve(&self.grid[w0..], variant, self.x0);
+                self.topp
+                    .resolve(&self.grid[w0..], variant, self.x0, dirty.clone());
             }
             resolve = true;
             // Raw profile of the whole window; knots are checked up to T past the commit point
@@ -918,6 +921,7 @@ impl<'k> Planner<'k> {
             round += 1;
             self.stats.repairs += 1;
             let win = &mut self.grid[w0..];
+            dirty = n..0;
             for b in &bad {
                 match b.at {
                     // A speed cap the filter overshot: hold the raw profile at that cap for T
@@ -925,10 +929,11 @@ impl<'k> Planner<'k> {
                     Some((s, x)) => {
                         let r = 0.7 * x.sqrt() * w + self.cfg.grid_step;
                         let i0 = win.partition_point(|p| p.s < s - r).max(1);
-                        for p in win.iter_mut().take(n).skip(i0) {
+                        for (i, p) in win.iter_mut().enumerate().take(n).skip(i0) {
                             if p.s > s + r {
                                 break;
                             }
+                            dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                             p.x_repair = p.x_repair.min(x).max(floor(p));
                             if b.jerk {
                                 p.a_scale = (p.a_scale * 0.8).max(0.05);
@@ -941,10 +946,12 @@ impl<'k> Planner<'k> {
                         let hi = self.raw.raw_s(b.t) + self.cfg.grid_step;
                         let f = (0.9 / b.ratio).clamp(0.25, 0.85);
                         let i0 = win.partition_point(|p| p.s < lo).max(1);
-                        for (p, &x) in win.iter_mut().zip(&self.topp.x).take(n).skip(i0) {
+                        let lowered = win.iter_mut().zip(&self.topp.x).enumerate();
+                        for (i, (p, &x)) in lowered.take(n).skip(i0) {
                             if p.s > hi {
                                 break;
                             }
+                            dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                             p.x_repair = p.x_repair.min(x * f).max(floor(p));
                         }
                     }
@@ -998,8 +1005,9 @@ impl<'k> Planner<'k> {
             .solve(&self.grid[w0..], Variant::Bound, self.x0_bound);
         self.stats.bound_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
         self.x0_bound = self.aux.x[kc];
+        // Same grid: the bound's rows with c = 1 hold the Cartesian ones.
         self.aux
-            .solve(&self.grid[w0..], Variant::Cartesian, self.x0_cart);
+            .resolve(&self.grid[w0..], Variant::Cartesian, self.x0_cart, 0..n);
         self.stats.cartesian_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
         self.x0_cart = self.aux.x[kc];
         for i in 0..=kc {

@@ -112,39 +112,69 @@ struct Row {
     w: f64,
 }
 
-/// The rows of interval i in (u, x_i), written into `buf`; returns the x-only upper bound
-/// from rows with α = 0.
-#[allow(clippy::too_many_arguments)]
+/// The rows of interval i in (u, x_i) for every row k (joints first, then `CART`…), appended
+/// to `buf`; returns where the Cartesian rows start in `buf` and the x-only upper bounds from
+/// rows with α = 0 among the joint and among the Cartesian rows.
 fn interval(
     p: &GridPoint,
     q: &GridPoint,
     delta: f64,
-    first: usize,
     cp: f64,
     cq: f64,
     buf: &mut Vec<Row>,
-) -> f64 {
-    buf.clear();
-    let mut xcap = f64::INFINITY;
-    let mut row = |al: f64, be: f64, ga: f64| {
-        if al.abs() > 1e-300 {
-            buf.push(Row {
-                m: -be / al,
-                w: ga / al.abs(),
-            });
-        } else if be != 0.0 {
-            xcap = xcap.min(ga / be.abs());
+) -> (usize, f64, f64) {
+    let mut xcap = [f64::INFINITY; 2];
+    let mut cart = buf.len();
+    for k in 0..ROWS {
+        if k == CART {
+            cart = buf.len();
         }
-    };
-    for k in first..ROWS {
         if p.a[k] == 0.0 && p.b[k] == 0.0 && q.a[k] == 0.0 && q.b[k] == 0.0 {
             continue; // e.g. the angle rows of a move without rotation
         }
+        let cap = &mut xcap[usize::from(k >= CART)];
+        let mut row = |al: f64, be: f64, ga: f64| {
+            if al.abs() > 1e-300 {
+                buf.push(Row {
+                    m: -be / al,
+                    w: ga / al.abs(),
+                });
+            } else if be != 0.0 {
+                *cap = cap.min(ga / be.abs());
+            }
+        };
         // At s_i: a·u + b·x; at s_i+1: a′·u + b′·(x + 2Δu).
         row(p.a[k], p.b[k], cp);
         row(q.a[k] + 2.0 * delta * q.b[k], q.b[k], cq);
     }
-    xcap
+    (cart, xcap[0], xcap[1])
+}
+
+/// Where interval i's rows are (`rows[a..b]`, its Cartesian rows from `cart`), the x caps of
+/// its rows with α = 0 (joint rows, Cartesian rows) and the row limits it was built with.
+#[derive(Debug, Clone, Copy, Default)]
+struct Span {
+    a: u32,
+    cart: u32,
+    b: u32,
+    xcap_joint: f64,
+    xcap_cart: f64,
+    cp: f64,
+    cq: f64,
+}
+
+impl Span {
+    /// The rows and x cap a pass with rows from `first` uses.
+    fn rows<'r>(&self, rows: &'r [Row], first: usize) -> (&'r [Row], f64) {
+        if first >= CART {
+            (&rows[self.cart as usize..self.b as usize], self.xcap_cart)
+        } else {
+            (
+                &rows[self.a as usize..self.b as usize],
+                self.xcap_joint.min(self.xcap_cart),
+            )
+        }
+    }
 }
 
 /// u range at x from the rows and, with `next` = (2Δ, K_i+1.hi), from 0 ≤ x + 2Δu ≤ K_i+1.hi:
@@ -205,10 +235,13 @@ fn max_x(rows: &[Row], xcap: f64, next: (f64, f64), x_max: f64) -> f64 {
 #[derive(Debug, Default)]
 pub(crate) struct Topp {
     half: Vec<Row>,
-    /// The rows of each interval as the backward pass built them (`span[i]` into `rows`),
-    /// reused by the forward pass: building them was a third of a solve.
+    /// The rows of every interval (`span[i]` into `rows`), built once per grid and reused by
+    /// both passes and by every later `resolve` on it (building them was a third of a solve,
+    /// and a window was solved 4–6 times: envelope, dips held, repairs, bound, baseline).
     rows: Vec<Row>,
-    span: Vec<(u32, u32)>,
+    span: Vec<Span>,
+    /// The variant of the last pass (a `resolve` under another one redoes both passes).
+    last: Option<Variant>,
     /// Upper ends of the controllable sets.
     pub hi: Vec<f64>,
     /// The profile x_i = ṡ_i².
@@ -221,46 +254,134 @@ impl Topp {
     /// Plans x over `grid` from x_0 = `x0` to a stop at the last point.
     pub fn solve(&mut self, grid: &[GridPoint], variant: Variant, x0: f64) {
         let n = grid.len();
+        let (_, c) = variant.rows();
+        self.rows.clear();
+        self.span.clear();
+        for i in 0..n.saturating_sub(1) {
+            let (p, q) = (&grid[i], &grid[i + 1]);
+            let delta = q.s - p.s;
+            let (cp, cq) = (c * variant.scale(p), c * variant.scale(q));
+            let a = self.rows.len();
+            let (cart, xcap_joint, xcap_cart) = if delta > 0.0 {
+                interval(p, q, delta, cp, cq, &mut self.rows)
+            } else {
+                (a, f64::INFINITY, f64::INFINITY)
+            };
+            self.span.push(Span {
+                a: a as u32,
+                cart: cart as u32,
+                b: self.rows.len() as u32,
+                xcap_joint,
+                xcap_cart,
+                cp,
+                cq,
+            });
+        }
         self.hi.clear();
         self.hi.resize(n, 0.0);
         self.x.clear();
         self.x.resize(n, 0.0);
         self.u.clear();
         self.u.resize(n.saturating_sub(1), 0.0);
+        self.last = None;
+        self.passes(grid, variant, x0, 0..n);
+    }
+
+    /// Plans x again on the grid of the last `solve`, where only the caps (`x_repair`,
+    /// `x_erode`) and `a_scale` of the points in `dirty` changed (or the variant): the rows of
+    /// the intervals whose row limits changed are rebuilt, the others reused, and the passes
+    /// redo only what those points can change (the backward pass down to where K_i comes out
+    /// as before, the forward pass from there until x_i does). Bit-identical to `solve`.
+    pub fn resolve(
+        &mut self,
+        grid: &[GridPoint],
+        variant: Variant,
+        x0: f64,
+        dirty: std::ops::Range<usize>,
+    ) {
+        let n = grid.len();
+        debug_assert_eq!(self.span.len(), n.saturating_sub(1));
+        let (_, c) = variant.rows();
+        let dirty = if self.last == Some(variant) {
+            dirty.start.min(n)..dirty.end.min(n)
+        } else {
+            0..n
+        };
+        for i in dirty.start.saturating_sub(1)..dirty.end.min(n.saturating_sub(1)) {
+            let (p, q) = (&grid[i], &grid[i + 1]);
+            let (cp, cq) = (c * variant.scale(p), c * variant.scale(q));
+            let sp = &mut self.span[i];
+            if sp.cp.to_bits() == cp.to_bits() && sp.cq.to_bits() == cq.to_bits() {
+                continue;
+            }
+            (sp.cp, sp.cq) = (cp, cq);
+            if q.s - p.s <= 0.0 {
+                continue; // no rows
+            }
+            // The number of rows does not depend on their limits: rebuilt in place.
+            self.half.clear();
+            let (cart, xcap_joint, xcap_cart) = interval(p, q, q.s - p.s, cp, cq, &mut self.half);
+            self.rows[sp.a as usize..sp.b as usize].copy_from_slice(&self.half);
+            (sp.cart, sp.xcap_joint, sp.xcap_cart) = (sp.a + cart as u32, xcap_joint, xcap_cart);
+        }
+        self.passes(grid, variant, x0, dirty);
+    }
+
+    /// The backward and forward passes, for a change of the points in `dirty` since the last
+    /// passes (all of them after `solve` or a change of variant).
+    fn passes(
+        &mut self,
+        grid: &[GridPoint],
+        variant: Variant,
+        x0: f64,
+        dirty: std::ops::Range<usize>,
+    ) {
+        let n = grid.len();
         if n == 0 {
             return;
         }
-        let (first, c) = variant.rows();
-        self.rows.clear();
-        self.span.clear();
-        self.span.resize(n, (0, 0));
-        // Backward pass: K_{n−1} = {0}; K_i from K_{i+1}.
-        for i in (0..n - 1).rev() {
+        let full = self.last != Some(variant);
+        self.last = Some(variant);
+        let (first, _) = variant.rows();
+        // Backward pass: K_{n−1} = {0}; K_i from K_{i+1}. Interval i depends on points i and
+        // i + 1 and on K_{i+1}: above the dirty points nothing changes, below them K_i does
+        // only while K_{i+1} did.
+        let top = if full { n - 1 } else { dirty.end.min(n - 1) };
+        // The first and last interval whose forward step may differ.
+        let (mut f0, mut f1) = (usize::MAX, 0);
+        let mut next_changed = false;
+        for i in (0..top).rev() {
+            if !full && i + 1 < dirty.start && !next_changed {
+                break;
+            }
+            let old = self.hi[i];
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
             let xm = variant.xmax(p);
-            if xm <= 0.0 || delta <= 0.0 {
-                self.hi[i] = if delta <= 0.0 {
+            self.hi[i] = if xm <= 0.0 || delta <= 0.0 {
+                if delta <= 0.0 {
                     self.hi[i + 1].min(xm)
                 } else {
                     0.0
-                };
-                continue;
+                }
+            } else {
+                let (rows, xcap) = self.span[i].rows(&self.rows, first);
+                // With 0 ≤ x + 2Δu ≤ K_{i+1}.hi.
+                max_x(rows, xcap, (2.0 * delta, self.hi[i + 1]), xm)
+            };
+            next_changed = old.to_bits() != self.hi[i].to_bits();
+            if i + 1 >= dirty.start {
+                // Its rows may have been rebuilt.
+                f0 = f0.min(i);
+                f1 = f1.max(i);
             }
-            let xcap = interval(
-                p,
-                q,
-                delta,
-                first,
-                c * variant.scale(p),
-                c * variant.scale(q),
-                &mut self.half,
-            );
-            let start = self.rows.len() as u32;
-            self.rows.extend_from_slice(&self.half);
-            self.span[i] = (start, self.rows.len() as u32);
-            // With 0 ≤ x + 2Δu ≤ K_{i+1}.hi.
-            self.hi[i] = max_x(&self.half, xcap, (2.0 * delta, self.hi[i + 1]), xm);
+            if next_changed && i > 0 {
+                f0 = f0.min(i - 1);
+                f1 = f1.max(i - 1);
+            }
+        }
+        if full {
+            (f0, f1) = (0, n - 1);
         }
         // Forward pass: the largest u keeping x_{i+1} controllable.
         // x_0 is where the committed motion stands: never clamped (a jump of ṡ in the raw
@@ -268,51 +389,42 @@ impl Topp {
         // a new window's dip hold or repair put behind it) decelerates back into the
         // controllable sets as hard as the acceleration rows allow, below.
         self.x[0] = if grid[0].stop { 0.0 } else { x0.max(0.0) };
-        for i in 0..n - 1 {
+        for i in f0..n - 1 {
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
             let xi = self.x[i];
+            let old = self.x[i + 1];
             if delta <= 0.0 {
                 self.x[i + 1] = xi.min(self.hi[i + 1]);
-                continue;
-            }
-            let (a, b) = self.span[i];
-            let rows: &[Row] = if a == b {
-                // Not built by the backward pass (x_max = 0 there).
-                interval(
-                    p,
-                    q,
-                    delta,
-                    first,
-                    c * variant.scale(p),
-                    c * variant.scale(q),
-                    &mut self.half,
-                );
-                &self.half
             } else {
-                &self.rows[a as usize..b as usize]
-            };
-            let h1 = self.hi[i + 1];
-            // The rows, then 0 ≤ x + 2Δu ≤ K_{i+1}.hi in closed form.
-            let (lo_r, hi_r, _, _) = u_range(rows, xi, None);
-            let lo = lo_r.max(-xi / (2.0 * delta));
-            let hi = hi_r.min((h1 - xi) / (2.0 * delta));
-            let xn = if hi >= lo {
-                (xi + 2.0 * delta * hi).clamp(0.0, h1)
-            } else {
-                // Outside K_i: the rows alone (without x_i+1 ∈ K_i+1) give the u range; head
-                // for K_i+1 as fast as they allow, and only a stop ahead forces the rest.
-                let want = (h1 - xi) / (2.0 * delta);
-                let u = if lo_r <= hi_r {
-                    want.max(lo_r).min(hi_r)
+                let (rows, _) = self.span[i].rows(&self.rows, first);
+                let h1 = self.hi[i + 1];
+                // The rows, then 0 ≤ x + 2Δu ≤ K_{i+1}.hi in closed form.
+                let (lo_r, hi_r, _, _) = u_range(rows, xi, None);
+                let lo = lo_r.max(-xi / (2.0 * delta));
+                let hi = hi_r.min((h1 - xi) / (2.0 * delta));
+                let xn = if hi >= lo {
+                    (xi + 2.0 * delta * hi).clamp(0.0, h1)
                 } else {
-                    0.5 * (lo + hi)
+                    // Outside K_i: the rows alone (without x_i+1 ∈ K_i+1) give the u range;
+                    // head for K_i+1 as fast as they allow, and only a stop ahead forces the
+                    // rest.
+                    let want = (h1 - xi) / (2.0 * delta);
+                    let u = if lo_r <= hi_r {
+                        want.max(lo_r).min(hi_r)
+                    } else {
+                        0.5 * (lo + hi)
+                    };
+                    let xn = (xi + 2.0 * delta * u).max(0.0);
+                    if q.stop { 0.0 } else { xn }
                 };
-                let xn = (xi + 2.0 * delta * u).max(0.0);
-                if q.stop { 0.0 } else { xn }
-            };
-            self.u[i] = (xn - xi) / (2.0 * delta);
-            self.x[i + 1] = xn;
+                self.u[i] = (xn - xi) / (2.0 * delta);
+                self.x[i + 1] = xn;
+            }
+            // Past the last changed interval, an unchanged x_i+1 leaves the rest as it was.
+            if i >= f1 && old.to_bits() == self.x[i + 1].to_bits() {
+                break;
+            }
         }
     }
 
