@@ -125,9 +125,11 @@ fn interval(
 ) -> (usize, f64, f64) {
     let mut xcap = [f64::INFINITY; 2];
     let mut cart = buf.len();
+    let mut block = buf.len();
     for k in 0..ROWS {
         if k == CART {
             cart = buf.len();
+            block = cart;
         }
         if p.a[k] == 0.0 && p.b[k] == 0.0 && q.a[k] == 0.0 && q.b[k] == 0.0 {
             continue; // e.g. the angle rows of a move without rotation
@@ -135,10 +137,22 @@ fn interval(
         let cap = &mut xcap[usize::from(k >= CART)];
         let mut row = |al: f64, be: f64, ga: f64| {
             if al.abs() > 1e-300 {
-                buf.push(Row {
+                let r = Row {
                     m: -be / al,
                     w: ga / al.abs(),
-                });
+                };
+                // A row of the same slope as the one before it: only the narrower of the two
+                // can bound u, and where both tie the one before was the first to (u_range
+                // takes the first of equal bounds), so one row of the smaller w gives the
+                // same range and slopes. On a line every Cartesian row has m = 0: 18 rows
+                // per interval became 13.
+                let len = buf.len();
+                match buf.last_mut() {
+                    Some(last) if len > block && last.m == r.m => {
+                        last.w = last.w.min(r.w);
+                    }
+                    _ => buf.push(r),
+                }
             } else if be != 0.0 {
                 *cap = cap.min(ga / be.abs());
             }
