@@ -126,6 +126,14 @@ fn hinted(hint: &Cell<usize>, n: usize, key: impl Fn(usize) -> f64, s: f64) -> u
     lo
 }
 
+/// The larger of a ratio so far `r` and a new one `x` ≥ 0: `f64::max` for every number (a NaN
+/// `x` is ignored), without its NaN handling of `r` (a ratio so far is never NaN: it starts
+/// at 0). A knot folds ~36 ratios; `f64::max`'s NaN checks were a quarter of its checks.
+#[inline]
+fn worse(r: f64, x: f64) -> f64 {
+    if x > r { x } else { r }
+}
+
 /// Figures of one run, accumulated while streaming.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Stats {
@@ -252,6 +260,7 @@ impl Prev {
         let c3 = (self.qd + k.qd - dq * 2.0 / dt) / (dt * dt);
         let mut worst: f64 = 0.0;
         let inv_h3 = 1.0 / (h * h * h);
+        let scale: [f64; 6] = std::array::from_fn(|j| inv_h3 / jerk[j]);
         loop {
             let t = self.next_sample as f64 * h;
             if t > k.t {
@@ -263,7 +272,7 @@ impl Prev {
             if self.sampled == 3 {
                 let d3 = q - self.samples[2] * 3.0 + self.samples[1] * 3.0 - self.samples[0];
                 for j in 0..6 {
-                    worst = worst.max(d3[j].abs() * (inv_h3 / jerk[j]));
+                    worst = worse(worst, d3[j].abs() * scale[j]);
                 }
             }
             self.samples = [self.samples[1], self.samples[2], q];
@@ -1170,28 +1179,28 @@ impl<'k> Planner<'k> {
         let feed = p1.norm() * v;
         let inv = &self.inv;
         let mv = self.cfg.velocity_margin;
-        let mut r: f64 = feed / seg.feed / mv;
+        let mut r = worse(0.0, feed / seg.feed / mv);
         if seg.ang_feed.is_finite() {
-            r = r.max(wd.norm() / seg.ang_feed / mv);
+            r = worse(r, wd.norm() / seg.ang_feed / mv);
         }
         for k in 0..3 {
-            r = r.max(wd[k].abs() * inv.angular_velocity);
-            r = r.max(pdd[k].abs() * inv.cart_accel);
-            r = r.max(wdd[k].abs() * inv.angular_accel);
+            r = worse(r, wd[k].abs() * inv.angular_velocity);
+            r = worse(r, pdd[k].abs() * inv.cart_accel);
+            r = worse(r, wdd[k].abs() * inv.angular_accel);
         }
         for j in 0..6 {
-            r = r.max(qd[j].abs() * inv.joint_velocity[j]);
-            r = r.max(qdd[j].abs() * inv.joint_accel[j]);
+            r = worse(r, qd[j].abs() * inv.joint_velocity[j]);
+            r = worse(r, qdd[j].abs() * inv.joint_accel[j]);
         }
         if let Some(p) = &self.prev {
             let dt = t - p.t;
             if dt > 0.0 {
                 let idt = 1.0 / dt;
                 for j in 0..6 {
-                    r = r.max((qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
+                    r = worse(r, (qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
                 }
                 for k in 0..3 {
-                    r = r.max((pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
+                    r = worse(r, (pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
                 }
             }
         }
