@@ -191,10 +191,10 @@ impl Span {
     }
 }
 
-/// u range at x from the rows and, with `next` = (2Δ, K_i+1.hi), from 0 ≤ x + 2Δu ≤ K_i+1.hi:
-/// (lower, upper, slope of the active lower, slope of the active upper).
+/// u range at x from the rows: (lower, upper, slope of the active lower, slope of the
+/// active upper).
 #[inline]
-fn u_range(rows: &[Row], x: f64, next: Option<(f64, f64)>) -> (f64, f64, f64, f64) {
+fn u_range(rows: &[Row], x: f64) -> (f64, f64, f64, f64) {
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let (mut sl, mut sh) = (0.0, 0.0);
     for r in rows {
@@ -208,41 +208,76 @@ fn u_range(rows: &[Row], x: f64, next: Option<(f64, f64)>) -> (f64, f64, f64, f6
             sl = r.m;
         }
     }
-    if let Some((d2, h1)) = next {
-        let m = -1.0 / d2;
-        if (h1 - x) / d2 < hi {
-            hi = (h1 - x) / d2;
-            sh = m;
-        }
-        if -x / d2 > lo {
-            lo = -x / d2;
-            sl = m;
-        }
+    (lo, hi, sl, sh)
+}
+
+/// The rows' u range at x (`u_range`) narrowed by 0 ≤ x + 2Δu ≤ K_i+1.hi, `next` = (2Δ,
+/// K_i+1.hi).
+#[inline]
+fn with_next(
+    (mut lo, mut hi, mut sl, mut sh): (f64, f64, f64, f64),
+    x: f64,
+    (d2, h1): (f64, f64),
+) -> (f64, f64, f64, f64) {
+    let m = -1.0 / d2;
+    if (h1 - x) / d2 < hi {
+        hi = (h1 - x) / d2;
+        sh = m;
+    }
+    if -x / d2 > lo {
+        lo = -x / d2;
+        sl = m;
     }
     (lo, hi, sl, sh)
 }
 
-/// Largest x ∈ [0, min(x_max, xcap)] with a feasible u (the upper end of K_i).
-fn max_x(rows: &[Row], xcap: f64, next: (f64, f64), x_max: f64) -> f64 {
+/// The rows' u range (lower, upper) at one x, kept from the backward pass for the forward one
+/// (which needs it at x_i: on the envelope's upper edge that is the x K_i's end was found at).
+#[derive(Debug, Clone, Copy)]
+struct Seen {
+    x: f64,
+    lo: f64,
+    hi: f64,
+}
+
+impl Seen {
+    const NONE: Seen = Seen {
+        x: f64::NAN,
+        lo: 0.0,
+        hi: 0.0,
+    };
+}
+
+/// Largest x ∈ [0, min(x_max, xcap)] with a feasible u (the upper end of K_i), and the rows'
+/// u range there if it was evaluated at that x.
+fn max_x(rows: &[Row], xcap: f64, next: (f64, f64), x_max: f64) -> (f64, Seen) {
     let mut x = x_max.min(xcap).max(0.0);
     for _ in 0..64 {
-        let (lo, hi, sl, sh) = u_range(rows, x, Some(next));
+        let r = u_range(rows, x);
+        let (lo, hi, sl, sh) = with_next(r, x, next);
         let g = hi - lo;
         if g >= -1e-12 * (1.0 + hi.abs().max(lo.abs())) {
-            return x;
+            return (
+                x,
+                Seen {
+                    x,
+                    lo: r.0,
+                    hi: r.1,
+                },
+            );
         }
         // g ≤ the linear piece through the active pair, whose root bounds K's end from above.
         let slope = sh - sl;
         if slope >= 0.0 {
-            return 0.0;
+            return (0.0, Seen::NONE);
         }
         let nx = x - g / slope;
         if nx.is_nan() || nx >= x || nx <= 0.0 {
-            return nx.clamp(0.0, x);
+            return (nx.clamp(0.0, x), Seen::NONE);
         }
         x = nx;
     }
-    x
+    (x, Seen::NONE)
 }
 
 /// Reusable buffers of the passes.
@@ -254,6 +289,8 @@ pub(crate) struct Topp {
     /// and a window was solved 4–6 times: envelope, dips held, repairs, bound, baseline).
     rows: Vec<Row>,
     span: Vec<Span>,
+    /// Per interval, the rows' u range where the backward pass last evaluated them.
+    seen: Vec<Seen>,
     /// The variant of the last pass (a `resolve` under another one redoes both passes).
     last: Option<Variant>,
     /// Upper ends of the controllable sets.
@@ -293,6 +330,8 @@ impl Topp {
         }
         self.hi.clear();
         self.hi.resize(n, 0.0);
+        self.seen.clear();
+        self.seen.resize(n.saturating_sub(1), Seen::NONE);
         self.x.clear();
         self.x.resize(n, 0.0);
         self.u.clear();
@@ -372,12 +411,13 @@ impl Topp {
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
             let xm = variant.xmax(p);
-            self.hi[i] = if xm <= 0.0 || delta <= 0.0 {
-                if delta <= 0.0 {
+            (self.hi[i], self.seen[i]) = if xm <= 0.0 || delta <= 0.0 {
+                let hi = if delta <= 0.0 {
                     self.hi[i + 1].min(xm)
                 } else {
                     0.0
-                }
+                };
+                (hi, Seen::NONE)
             } else {
                 let (rows, xcap) = self.span[i].rows(&self.rows, first);
                 // With 0 ≤ x + 2Δu ≤ K_{i+1}.hi.
@@ -413,8 +453,16 @@ impl Topp {
             } else {
                 let (rows, _) = self.span[i].rows(&self.rows, first);
                 let h1 = self.hi[i + 1];
-                // The rows, then 0 ≤ x + 2Δu ≤ K_{i+1}.hi in closed form.
-                let (lo_r, hi_r, _, _) = u_range(rows, xi, None);
+                // The rows, then 0 ≤ x + 2Δu ≤ K_{i+1}.hi in closed form. Riding K_i's upper
+                // end (cruising at a cap, braking into one), the backward pass has already
+                // evaluated the rows at x_i: more than half the forward steps of la_peinture.
+                let seen = self.seen[i];
+                let (lo_r, hi_r) = if seen.x == xi {
+                    (seen.lo, seen.hi)
+                } else {
+                    let (lo, hi, _, _) = u_range(rows, xi);
+                    (lo, hi)
+                };
                 let lo = lo_r.max(-xi / (2.0 * delta));
                 let hi = hi_r.min((h1 - xi) / (2.0 * delta));
                 let xn = if hi >= lo {
