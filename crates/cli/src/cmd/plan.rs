@@ -1,6 +1,7 @@
 //! `hexaglide plan FILE`: plan a program with the time-optimal, joint-aware planner and report
 //! its figures; optionally write the trajectory at the servo period (`--out`), verify it
-//! (`--verify`) and print one JSON object (`--json`).
+//! (`--verify`), print one JSON object (`--json`), and plan without the bound and baseline as
+//! the controller does (`--no-figures`, for its planning time).
 //!
 //! Owns the command only: G-code → steps is `controller::moves`, planning and verification are
 //! `planner`. A tool length change (at rest) starts a new planner with the new tool, as the
@@ -35,6 +36,10 @@ pub struct Args {
     /// Sample the output at the servo period, FK it back, and check it against every limit.
     #[arg(long)]
     verify: bool,
+    /// Plan as the controller does: without the bound and the derated baseline (their figures
+    /// are then 0).
+    #[arg(long)]
+    no_figures: bool,
 }
 
 /// Figures summed over the planners of one program (one per tool).
@@ -246,6 +251,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
     let (m, prog, setup) = args.program.load()?;
     let cfg = Config {
         servo_period: m.planner.servo_period,
+        figures: !args.no_figures,
         ..Config::default()
     };
     let out = match &args.out {
