@@ -211,6 +211,25 @@ fn u_range(rows: &[Row], x: f64) -> (f64, f64, f64, f64) {
     (lo, hi, sl, sh)
 }
 
+/// The rows' u range at x without the slopes: the same bounds as `u_range` (a bound is the
+/// smallest or largest of the rows' values either way), a loop without the dependent slope
+/// moves; the slopes are only needed for the Newton steps of `max_x`, rarely taken.
+#[inline]
+fn u_bounds(rows: &[Row], x: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for r in rows {
+        let c = r.m * x;
+        let (a, b) = (c + r.w, c - r.w);
+        if a < hi {
+            hi = a;
+        }
+        if b > lo {
+            lo = b;
+        }
+    }
+    (lo, hi)
+}
+
 /// The rows' u range at x (`u_range`) narrowed by 0 ≤ x + 2Δu ≤ K_i+1.hi, `next` = (2Δ,
 /// K_i+1.hi).
 #[inline]
@@ -253,19 +272,21 @@ impl Seen {
 fn max_x(rows: &[Row], xcap: f64, next: (f64, f64), x_max: f64) -> (f64, Seen) {
     let mut x = x_max.min(xcap).max(0.0);
     for _ in 0..64 {
-        let r = u_range(rows, x);
-        let (lo, hi, sl, sh) = with_next(r, x, next);
+        let (lo_r, hi_r) = u_bounds(rows, x);
+        let (lo, hi, _, _) = with_next((lo_r, hi_r, 0.0, 0.0), x, next);
         let g = hi - lo;
         if g >= -1e-12 * (1.0 + hi.abs().max(lo.abs())) {
             return (
                 x,
                 Seen {
                     x,
-                    lo: r.0,
-                    hi: r.1,
+                    lo: lo_r,
+                    hi: hi_r,
                 },
             );
         }
+        let (lo, hi, sl, sh) = with_next(u_range(rows, x), x, next);
+        let g = hi - lo;
         // g ≤ the linear piece through the active pair, whose root bounds K's end from above.
         let slope = sh - sl;
         if slope >= 0.0 {
@@ -460,8 +481,7 @@ impl Topp {
                 let (lo_r, hi_r) = if seen.x == xi {
                     (seen.lo, seen.hi)
                 } else {
-                    let (lo, hi, _, _) = u_range(rows, xi);
-                    (lo, hi)
+                    u_bounds(rows, xi)
                 };
                 let lo = lo_r.max(-xi / (2.0 * delta));
                 let hi = hi_r.min((h1 - xi) / (2.0 * delta));
