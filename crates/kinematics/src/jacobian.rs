@@ -6,7 +6,9 @@
 //! d_i = b_i − q_i·e_x = (−h_i·s_i, b_iy, b_iz). Tests: `tests/kinematics.rs` compares every
 //! matrix with central finite differences of the IK.
 
-use crate::{Arm, Hexaglide, IkError, IkSolution, Mat3, Matrix6, Pose, Vec3, pose::elementary};
+use crate::{
+    Arm, Hexaglide, IkError, IkSolution, Mat3, Matrix6, Pose, Vec3, math, pose::elementary,
+};
 
 /// The Jacobians at one pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,15 +50,44 @@ impl Jacobians {
         out
     }
 
-    /// κ of J with its angular columns divided by `length` (mm), i.e. rotations measured as
-    /// the arc length at `length` from the centre (notes-mechanism.md §5; 150 mm by default).
-    pub fn condition(&self, length: f64) -> f64 {
+    /// J with its angular columns divided by `length` (the matrix whose κ `condition` is).
+    fn homogenised(&self, length: f64) -> Matrix6 {
         let mut j = self.twist_to_joint();
         for c in 3..6 {
             for r in 0..6 {
                 j[(r, c)] /= length;
             }
         }
+        j
+    }
+
+    /// Whether `condition(length)` is certainly ≤ `max`, from the bound κ ≤ ‖J‖·‖J⁻¹‖ with
+    /// ‖·‖₂ ≤ min(‖·‖_F, √(‖·‖₁‖·‖∞)) (an LU inverse; the SVD of `condition` cost 12 000
+    /// instructions, a twelfth of planning a raster program, where the planner checks the
+    /// workspace every 5 mm). `false` is no answer: ask `condition`. The margin covers the
+    /// rounding of the inverse and of the SVD (relative errors ~κ·10⁻¹⁵).
+    pub fn condition_below(&self, length: f64, max: f64) -> bool {
+        let j = self.homogenised(length);
+        if !j.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        let Some(inv) = j.try_inverse() else {
+            return false;
+        };
+        let norm = |m: &Matrix6| {
+            let abs = m.map(|v| if v < 0.0 { -v } else { v });
+            let one = (0..6).map(|c| abs.column(c).sum()).fold(0.0, f64::max);
+            let inf = (0..6).map(|r| abs.row(r).sum()).fold(0.0, f64::max);
+            m.norm().min(math::sqrt(one * inf))
+        };
+        let bound = norm(&j) * norm(&inv);
+        bound.is_finite() && bound <= max * (1.0 - 1e-6)
+    }
+
+    /// κ of J with its angular columns divided by `length` (mm), i.e. rotations measured as
+    /// the arc length at `length` from the centre (notes-mechanism.md §5; 150 mm by default).
+    pub fn condition(&self, length: f64) -> f64 {
+        let j = self.homogenised(length);
         // A non-finite entry (an arm exactly perpendicular to its rail, d_ix = 0) would make the
         // SVD iterate forever; so would some pathological finite inputs without a cap.
         if !j.iter().all(|v| v.is_finite()) {

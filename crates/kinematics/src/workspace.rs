@@ -204,12 +204,14 @@ impl Hexaglide {
                 found,
             });
         }
-        let kappa = jac.condition(lim.condition_length);
-        if kappa.is_nan() || kappa > lim.max_condition {
-            sink(Violation::Condition {
-                kappa,
-                max: lim.max_condition,
-            });
+        if !jac.condition_below(lim.condition_length, lim.max_condition) {
+            let kappa = jac.condition(lim.condition_length);
+            if kappa.is_nan() || kappa > lim.max_condition {
+                sink(Violation::Condition {
+                    kappa,
+                    max: lim.max_condition,
+                });
+            }
         }
         Some(q)
     }

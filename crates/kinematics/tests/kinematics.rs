@@ -289,7 +289,39 @@ fn symmetric_geometry_is_singular_at_symmetric_poses() {
         );
         // The default geometry breaks the symmetry and is well conditioned there.
         assert!(def.jacobians(&pose).unwrap().condition(150.0) < 5.0);
+        // The cheap bound never vouches for a pose the SVD rejects.
+        assert!(!sym.jacobians(&pose).unwrap().condition_below(150.0, 10.0));
     }
+}
+
+/// `condition_below` is a sufficient test: wherever it passes, κ is below the limit, and it
+/// passes on the well-conditioned poses of a program (so the SVD is rarely needed).
+#[test]
+fn condition_bound_implies_condition() {
+    let m = machine();
+    let mut passed = 0;
+    let mut n = 0;
+    for i in 0..400 {
+        let f = i as f64;
+        let pose = Pose::new(
+            150.0 * (0.37 * f).sin(),
+            150.0 * (0.53 * f).cos(),
+            -560.0 + 80.0 * (0.29 * f).sin(),
+            0.15 * (0.71 * f).sin(),
+            0.15 * (0.43 * f).cos(),
+            0.3 * (0.19 * f).sin(),
+        );
+        let Ok(j) = m.jacobians(&pose) else { continue };
+        n += 1;
+        let kappa = j.condition(150.0);
+        for max in [2.0, 3.0, 5.0, 10.0] {
+            if j.condition_below(150.0, max) {
+                assert!(kappa <= max, "κ = {kappa} > {max} at {pose:?}");
+                passed += usize::from(max == 10.0);
+            }
+        }
+    }
+    assert!(passed * 10 >= n * 9, "{passed} of {n}");
 }
 #[test]
 fn workspace_check_lists_every_violation() {
