@@ -985,6 +985,8 @@ impl<'k> Planner<'k> {
             self.figures(kc, n, dwell);
         }
         self.w0 += kc;
+        self.topp.advance(kc);
+        self.aux.advance(kc);
         if last {
             self.final_standstill();
         }

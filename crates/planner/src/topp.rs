@@ -312,6 +312,9 @@ pub(crate) struct Topp {
     span: Vec<Span>,
     /// Per interval, the rows' u range where the backward pass last evaluated them.
     seen: Vec<Seen>,
+    /// How many of the intervals in `span` are the first ones of the next `solve`'s grid
+    /// (`advance`).
+    carried: usize,
     /// The variant of the last pass (a `resolve` under another one redoes both passes).
     last: Option<Variant>,
     /// Upper ends of the controllable sets.
@@ -327,9 +330,14 @@ impl Topp {
     pub fn solve(&mut self, grid: &[GridPoint], variant: Variant, x0: f64) {
         let n = grid.len();
         let (_, c) = variant.rows();
-        self.rows.clear();
-        self.span.clear();
-        for i in 0..n.saturating_sub(1) {
+        let carried = std::mem::take(&mut self.carried).min(n.saturating_sub(1));
+        self.span.truncate(carried);
+        self.rows
+            .truncate(self.span.last().map_or(0, |sp| sp.b as usize));
+        // The intervals carried over from the last window: rebuilt only where their row
+        // limits changed (in place, as `resolve` does).
+        self.rebuild(grid, variant, 0..carried);
+        for i in carried..n.saturating_sub(1) {
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
             let (cp, cq) = (c * variant.scale(p), c * variant.scale(q));
@@ -375,13 +383,42 @@ impl Topp {
     ) {
         let n = grid.len();
         debug_assert_eq!(self.span.len(), n.saturating_sub(1));
-        let (_, c) = variant.rows();
         let dirty = if self.last == Some(variant) {
             dirty.start.min(n)..dirty.end.min(n)
         } else {
             0..n
         };
-        for i in dirty.start.saturating_sub(1)..dirty.end.min(n.saturating_sub(1)) {
+        self.rebuild(
+            grid,
+            variant,
+            dirty.start.saturating_sub(1)..dirty.end.min(n.saturating_sub(1)),
+        );
+        self.passes(grid, variant, x0, dirty);
+    }
+
+    /// The next `solve` is on this grid without its first `k` points (a streaming window
+    /// committed them) and with points appended: the rows of the intervals both grids share
+    /// are kept (a window overlaps the next by its `reserve`: a third of its intervals).
+    pub fn advance(&mut self, k: usize) {
+        if k >= self.span.len() {
+            self.carried = 0;
+            return;
+        }
+        let off = self.span[k].a;
+        self.span.drain(..k);
+        for sp in &mut self.span {
+            sp.a -= off;
+            sp.cart -= off;
+            sp.b -= off;
+        }
+        self.rows.drain(..off as usize);
+        self.carried = self.span.len();
+    }
+
+    /// Rebuilds the rows of the intervals in `range` whose row limits changed.
+    fn rebuild(&mut self, grid: &[GridPoint], variant: Variant, range: std::ops::Range<usize>) {
+        let (_, c) = variant.rows();
+        for i in range {
             let (p, q) = (&grid[i], &grid[i + 1]);
             let (cp, cq) = (c * variant.scale(p), c * variant.scale(q));
             let sp = &mut self.span[i];
@@ -398,7 +435,6 @@ impl Topp {
             self.rows[sp.a as usize..sp.b as usize].copy_from_slice(&self.half);
             (sp.cart, sp.xcap_joint, sp.xcap_cart) = (sp.a + cart as u32, xcap_joint, xcap_cart);
         }
-        self.passes(grid, variant, x0, dirty);
     }
 
     /// The backward and forward passes, for a change of the points in `dirty` since the last
