@@ -4,8 +4,11 @@
 //! the repair loop that keeps the filtered profile inside every limit: each knot's joint and
 //! Cartesian velocity, acceleration and (finite-difference) jerk are checked where they are
 //! produced, and the Hermite output between knots is sampled at the servo period for its
-//! third-difference joint jerk (`Prev::sampled_jerk`, what `verify` measures); a violation lowers the envelope over the stretch of raw profile the filter averaged
-//! (s_r(t−T)…s_r(t)) and the window is planned again. A window is planned once `lookahead` mm
+//! third-difference joint jerk (`Prev::sampled_jerk`, what `verify` measures); a violation
+//! lowers the envelope over the stretch of raw profile the filter averaged (s_r(t−T)…s_r(t))
+//! and the window is planned again (the envelope re-solved only where the lowered caps reach,
+//! the knots from the last checkpoint before the first changed raw piece: the knots before it
+//! would come out bit-identical). A window is planned once `lookahead` mm
 //! (or `max_window_points`) are queued; it ends in a stop (so it is always feasible) and its
 //! first half is committed, so memory is bounded by the window, not the program. In the same
 //! windows, on the same grid, it computes the bound T*₂ (no jerk, exact limits) and the
@@ -16,11 +19,13 @@
 //! (`joint_derivatives`) where the path between the two points is C²; the grid is 0.05 mm
 //! fine at segment ends only, 4 intervals per gentle blend, and a point every 0.5–1 mm along
 //! a fitted spline that hardly turns (dense CAM: 6 → 0.45 points per 0.4 mm chord). With the
-//! fit's closed-form pieces and hull bound (`fit.rs`), the TOPP rows kept solved for s̈
-//! (`topp.rs`), path derivatives by angular velocity (`kinematics`), reciprocal limits,
-//! hinted lookups and an in-place previous-knot state at the knots, `throughput 5000` takes
-//! 0.75 G instructions (2.24 G before the fit; dense CAM ≈ 2050× real time on one core with
-//! the bound and baseline, 2240× without, long lines ≈ 2900×).
+//! fit's closed-form pieces and hull bound (`fit.rs`), the TOPP rows kept solved for s̈ and
+//! built once per window for all its solves (`topp.rs`), path derivatives by angular velocity
+//! (`kinematics`), reciprocal limits, hinted lookups, an in-place previous-knot state at the
+//! knots and repair rounds that resume where the envelope changed, `throughput 5000` takes
+//! 0.64 G instructions (0.75 G before the row reuse and resumed repairs, 2.24 G before the
+//! fit; `throughput 100000`: dense CAM ≈ 2640× real time on one core with the bound and
+//! baseline, 2800× without, long lines ≈ 3790× and 4150×).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;

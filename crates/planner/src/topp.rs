@@ -14,6 +14,10 @@
 //! root in [0, x_max], found by Newton steps from x_max on the active pieces (monotone, finite).
 //! (0, 0) is always feasible, so K_i's lower end is 0. The forward pass reuses the rows the
 //! backward pass built and imposes x_i+1 ∈ K_i+1 in closed form (u ≤ (K_i+1 − x_i)/2Δ).
+//! The rows are built once per window and kept for its later solves (`Topp::resolve`: the
+//! dips held, each repair, the baseline on the bound's rows) and for the next window's
+//! overlap (`Topp::advance`); a re-solve after a local change redoes the passes only as far
+//! as they change, bit-identical to a full solve.
 //! Tests: `tests/topp.rs` and below.
 //!
 //! The start x_0 is the committed motion's and is never clamped into K_0: a streaming window
