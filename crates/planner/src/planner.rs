@@ -765,7 +765,7 @@ impl<'k> Planner<'k> {
             g.x_erode = f64::INFINITY;
         }
         self.topp.solve(&self.grid[w0..], variant, self.x0);
-        let mut resolve = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
+        let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
         let mut bad: Vec<Bad> = Vec::new();
         let mut commit;
@@ -779,12 +779,16 @@ impl<'k> Planner<'k> {
         let mut checkpoints: Vec<Checkpoint> = Vec::new();
         let (mut old_x, mut old_u) = (Vec::new(), Vec::new());
         let mut piece_t = Vec::with_capacity(n);
-        // The points whose caps changed since the last solve (all of them after `erode`).
-        let mut dirty = 0..n;
+        // The points whose caps changed since the envelope was last solved: those `erode`
+        // capped (kept even where no cap fell below the solution, which skips the re-solve:
+        // the caps still lower K_i, and a repair's re-solve must see them), then those each
+        // repair lowered.
+        let mut dirty = eroded;
         loop {
             if resolve {
                 self.topp
                     .resolve(&self.grid[w0..], variant, self.x0, dirty.clone());
+                dirty = n..0;
             }
             resolve = true;
             // Raw profile of the whole window; knots are checked up to T past the commit point
@@ -935,7 +939,6 @@ impl<'k> Planner<'k> {
             round += 1;
             self.stats.repairs += 1;
             let win = &mut self.grid[w0..];
-            dirty = n..0;
             for b in &bad {
                 match b.at {
                     // A speed cap the filter overshot: hold the raw profile at that cap for T

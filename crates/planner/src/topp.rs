@@ -563,10 +563,17 @@ impl Topp {
 /// Holds the profile at every dip (a point below a neighbour and not above the other) for
 /// about T: the filter averages ṡ over T, so a V-shaped dip would be filled in by ≈ A·T/4;
 /// capping the profile at the dip's value over ±0.55·ṡ·T gives it a flat bottom of ≥ T
-/// (plateau edges are dips too). Writes `x_erode`; `x` is a solution on `grid`.
-pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64, variant: Variant) -> bool {
+/// (plateau edges are dips too). Writes `x_erode`; `x` is a solution on `grid`. Returns
+/// whether a cap fell below `x`, and the points whose caps it wrote (for `Topp::resolve`).
+pub(crate) fn erode(
+    grid: &mut [GridPoint],
+    x: &[f64],
+    window: f64,
+    variant: Variant,
+) -> (bool, std::ops::Range<usize>) {
     let mut changed = false;
     let n = x.len().min(grid.len());
+    let mut wrote = n..0; // empty until a cap is written
     for j in 0..n {
         let xl = if j > 0 { x[j - 1] } else { f64::INFINITY };
         let xr = if j + 1 < n { x[j + 1] } else { f64::INFINITY };
@@ -588,14 +595,16 @@ pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64, variant: Var
             changed |= x[i] > xj;
             grid[i].x_erode = grid[i].x_erode.min(xj);
         }
+        wrote.start = wrote.start.min(i);
         let mut i = j + 1;
         while i < n && grid[i].s - sj <= r {
             changed |= x[i] > xj;
             grid[i].x_erode = grid[i].x_erode.min(xj);
             i += 1;
         }
+        wrote.end = wrote.end.max(i);
     }
-    changed
+    (changed, wrote)
 }
 
 /// Time over Δ with constant s̈ from ṡ² = x0 to x1: 2Δ/(ṡ0 + ṡ1).
@@ -655,6 +664,57 @@ mod tests {
             );
             assert!(t.u.iter().all(|u| u.abs() <= 1000.0 * (1.0 + 1e-12)));
         }
+    }
+
+    /// A re-solve after local cap and `a_scale` changes (and after `advance`) equals a fresh
+    /// solve bit for bit: the planner relies on it to keep its output unchanged.
+    #[test]
+    fn resolve_equals_a_fresh_solve() {
+        let mut g = line(600, 60.0, 80.0, 2000.0);
+        for (i, p) in g.iter_mut().enumerate() {
+            let f = i as f64;
+            p.b[CART + 1] = 1e-6 * (0.05 * f).sin();
+            p.a[CART + 2] = 1e-4 * (0.03 * f).cos();
+            p.x_jerk = 5000.0 + 3000.0 * (0.02 * f).sin();
+            p.stop = i == 0 || i == 600 || i == 300;
+        }
+        let variant = Variant::Envelope { v: 0.999, a: 0.995 };
+        let same = |a: &Topp, b: &Topp| {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a.x), bits(&b.x));
+            assert_eq!(bits(&a.u), bits(&b.u));
+            assert_eq!(bits(&a.hi), bits(&b.hi));
+        };
+        let mut t = Topp::default();
+        t.solve(&g, variant, 100.0);
+        for (lo, hi, cap, scale) in [
+            (100, 140, 900.0, 1.0),
+            (20, 25, 10.0, 0.8),
+            (400, 420, 2500.0, 1.0),
+            (350, 351, 1.0, 0.5),
+            (590, 600, 50.0, 1.0),
+        ] {
+            for p in &mut g[lo..hi] {
+                p.x_erode = p.x_erode.min(cap);
+                p.a_scale *= scale;
+            }
+            t.resolve(&g, variant, 100.0, lo..hi);
+            let mut fresh = Topp::default();
+            fresh.solve(&g, variant, 100.0);
+            same(&t, &fresh);
+        }
+        // The next window: the first 250 points committed, 100 appended.
+        t.advance(250);
+        let mut next: Vec<GridPoint> = g[250..].to_vec();
+        let more = line(100, 10.0, 80.0, 2000.0);
+        next.extend(more[1..].iter().map(|p| GridPoint {
+            s: p.s + 60.0,
+            ..*p
+        }));
+        t.solve(&next, variant, 50.0);
+        let mut fresh = Topp::default();
+        fresh.solve(&next, variant, 50.0);
+        same(&t, &fresh);
     }
 
     #[test]
