@@ -58,12 +58,12 @@ impl Pose {
         Pose::new(v[0], v[1], v[2], v[3], v[4], v[5])
     }
 
-    /// Whether every coordinate is a finite number.
+    /// Whether every coordinate is a finite number. (Six plain tests: the chained nalgebra
+    /// iterators were left as a loop of calls in some builds, 100 instructions of every IK.)
+    #[inline]
     pub fn is_finite(&self) -> bool {
-        self.pos
-            .iter()
-            .chain(self.angles.iter())
-            .all(|v| v.is_finite())
+        let (p, a) = (&self.pos, &self.angles);
+        [p.x, p.y, p.z, a.x, a.y, a.z].iter().all(|v| v.is_finite())
     }
 
     /// R = Rx(α)·Ry(β)·Rz(γ).
