@@ -23,7 +23,7 @@
 //! built once per window for all its solves (`topp.rs`), path derivatives by angular velocity
 //! (`kinematics`), reciprocal limits, hinted lookups, an in-place previous-knot state at the
 //! knots and repair rounds that resume where the envelope changed, `throughput 5000` takes
-//! 0.64 G instructions (0.75 G before the row reuse and resumed repairs, 2.24 G before the
+//! 0.62 G instructions (0.75 G before the row reuse and resumed repairs, 2.24 G before the
 //! fit; `throughput 100000`: dense CAM ≈ 2640× real time on one core with the bound and
 //! baseline, 2800× without, long lines ≈ 3790× and 4150×).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
