@@ -4,8 +4,11 @@
 //! the repair loop that keeps the filtered profile inside every limit: each knot's joint and
 //! Cartesian velocity, acceleration and (finite-difference) jerk are checked where they are
 //! produced, and the Hermite output between knots is sampled at the servo period for its
-//! third-difference joint jerk (`Prev::sampled_jerk`, what `verify` measures); a violation lowers the envelope over the stretch of raw profile the filter averaged
-//! (s_r(t−T)…s_r(t)) and the window is planned again. A window is planned once `lookahead` mm
+//! third-difference joint jerk (`Prev::sampled_jerk`, what `verify` measures); a violation
+//! lowers the envelope over the stretch of raw profile the filter averaged (s_r(t−T)…s_r(t))
+//! and the window is planned again (the envelope re-solved only where the lowered caps reach,
+//! the knots from the last checkpoint before the first changed raw piece: the knots before it
+//! would come out bit-identical). A window is planned once `lookahead` mm
 //! (or `max_window_points`) are queued; it ends in a stop (so it is always feasible) and its
 //! first half is committed, so memory is bounded by the window, not the program. In the same
 //! windows, on the same grid, it computes the bound T*₂ (no jerk, exact limits) and the
@@ -16,11 +19,13 @@
 //! (`joint_derivatives`) where the path between the two points is C²; the grid is 0.05 mm
 //! fine at segment ends only, 4 intervals per gentle blend, and a point every 0.5–1 mm along
 //! a fitted spline that hardly turns (dense CAM: 6 → 0.45 points per 0.4 mm chord). With the
-//! fit's closed-form pieces and hull bound (`fit.rs`), the TOPP rows kept solved for s̈
-//! (`topp.rs`), path derivatives by angular velocity (`kinematics`), reciprocal limits,
-//! hinted lookups and an in-place previous-knot state at the knots, `throughput 5000` takes
-//! 0.75 G instructions (2.24 G before the fit; dense CAM ≈ 2050× real time on one core with
-//! the bound and baseline, 2240× without, long lines ≈ 2900×).
+//! fit's closed-form pieces and hull bound (`fit.rs`), the TOPP rows kept solved for s̈ and
+//! built once per window for all its solves (`topp.rs`), path derivatives by angular velocity
+//! (`kinematics`), reciprocal limits, hinted lookups, an in-place previous-knot state at the
+//! knots and repair rounds that resume where the envelope changed, `throughput 5000` takes
+//! 0.62 G instructions (0.75 G before the row reuse and resumed repairs, 2.24 G before the
+//! fit; `throughput 100000`: dense CAM ≈ 2640× real time on one core with the bound and
+//! baseline, 2800× without, long lines ≈ 3790× and 4150×).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;
@@ -131,6 +136,14 @@ fn hinted(hint: &Cell<usize>, n: usize, key: impl Fn(usize) -> f64, s: f64) -> u
     lo
 }
 
+/// The larger of a ratio so far `r` and a new one `x` ≥ 0: `f64::max` for every number (a NaN
+/// `x` is ignored), without its NaN handling of `r` (a ratio so far is never NaN: it starts
+/// at 0). A knot folds ~36 ratios; `f64::max`'s NaN checks were a quarter of its checks.
+#[inline]
+fn worse(r: f64, x: f64) -> f64 {
+    if x > r { x } else { r }
+}
+
 /// Figures of one run, accumulated while streaming.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Stats {
@@ -207,6 +220,24 @@ struct Bad {
     jerk: bool,
 }
 
+/// Knots between two saved states of a window's knot pass: a repair round resumes from the
+/// last one before its first changed raw piece instead of from the window's start.
+const CHECKPOINT_KNOTS: u64 = 256;
+
+/// The knot pass's state before the knot `knot` (what a repair round resumes from: the knots
+/// before it depend only on raw pieces the round did not change, so they would come out
+/// bit-identical).
+#[derive(Debug, Clone, Copy)]
+struct Checkpoint {
+    knot: u64,
+    prev: Option<Prev>,
+    pending: usize,
+    bad: usize,
+    past_commit: bool,
+    knot_commit: u64,
+    prev_commit: Option<Prev>,
+}
+
 /// The previous knot's accelerations, for the jerk check.
 #[derive(Debug, Clone, Copy)]
 struct Prev {
@@ -239,6 +270,7 @@ impl Prev {
         let c3 = (self.qd + k.qd - dq * 2.0 / dt) / (dt * dt);
         let mut worst: f64 = 0.0;
         let inv_h3 = 1.0 / (h * h * h);
+        let scale: [f64; 6] = std::array::from_fn(|j| inv_h3 / jerk[j]);
         loop {
             let t = self.next_sample as f64 * h;
             if t > k.t {
@@ -250,7 +282,7 @@ impl Prev {
             if self.sampled == 3 {
                 let d3 = q - self.samples[2] * 3.0 + self.samples[1] * 3.0 - self.samples[0];
                 for j in 0..6 {
-                    worst = worst.max(d3[j].abs() * (inv_h3 / jerk[j]));
+                    worst = worse(worst, d3[j].abs() * scale[j]);
                 }
             }
             self.samples = [self.samples[1], self.samples[2], q];
@@ -739,21 +771,38 @@ impl<'k> Planner<'k> {
             g.x_erode = f64::INFINITY;
         }
         self.topp.solve(&self.grid[w0..], variant, self.x0);
-        let mut resolve = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
+        let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
         let mut bad: Vec<Bad> = Vec::new();
         let mut commit;
         let mut knot_commit;
         let mut prev_commit;
+        let mut past_commit;
+        // A repair round's envelope differs from the last round's from some raw piece on (a
+        // lowered cap and the deceleration into it); the knots before that piece are the
+        // last round's. Resuming there rather than at the window's start: tball-pocket (slow
+        // long windows, 50 000 knots each) computed 4.2 knots per committed one.
+        let mut checkpoints: Vec<Checkpoint> = Vec::new();
+        let (mut old_x, mut old_u) = (Vec::new(), Vec::new());
+        let mut piece_t = Vec::with_capacity(n);
+        // The points whose caps changed since the envelope was last solved: those `erode`
+        // capped (kept even where no cap fell below the solution, which skips the re-solve:
+        // the caps still lower K_i, and a repair's re-solve must see them), then those each
+        // repair lowered.
+        let mut dirty = eroded;
         loop {
             if resolve {
-                self.topp.solve(&self.grid[w0..], variant, self.x0);
+                self.topp
+                    .resolve(&self.grid[w0..], variant, self.x0, dirty.clone());
+                dirty = n..0;
             }
             resolve = true;
             // Raw profile of the whole window; knots are checked up to T past the commit point
             // (their filter window reaches back into raw committed now) but only emitted up to it.
             commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
+            piece_t.clear();
             for i in 0..n - 1 {
+                piece_t.push(self.raw.t_end);
                 let delta = self.grid[w0 + i + 1].s - self.grid[w0 + i].s;
                 let (xa, xb) = (self.topp.x[i], self.topp.x[i + 1]);
                 let mut dt = interval_time(delta, xa, xb);
@@ -775,15 +824,56 @@ impl<'k> Planner<'k> {
             } else {
                 (t_commit + w).min(self.raw.t_end)
             };
-            self.pending.clear();
-            bad.clear();
-            knot_commit = self.next_knot;
-            prev_commit = self.prev;
-            let mut past_commit = false;
+            let start = Checkpoint {
+                knot: knot0,
+                prev: prev0,
+                pending: 0,
+                bad: 0,
+                past_commit: false,
+                knot_commit: knot0,
+                prev_commit: prev0,
+            };
+            let cp = if round == 0 {
+                checkpoints.clear();
+                start
+            } else {
+                // Piece i is (x_i, x_i+1, u_i): the first that changed, and when it starts.
+                let x = &self.topp.x;
+                let changed = (0..n - 1)
+                    .find(|&i| {
+                        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+                        !(same(old_u[i], self.topp.u[i]) && same(old_x[i + 1], x[i + 1]))
+                    })
+                    .map_or(f64::INFINITY, |i| piece_t[i]);
+                let period = self.cfg.knot_period;
+                let k = checkpoints.partition_point(|c| (c.knot as f64 * period) < changed);
+                checkpoints.truncate(k.max(1));
+                checkpoints.last().copied().unwrap_or(start)
+            };
+            self.next_knot = cp.knot;
+            self.prev = cp.prev;
+            self.pending.truncate(cp.pending);
+            bad.truncate(cp.bad);
+            past_commit = cp.past_commit;
+            knot_commit = cp.knot_commit;
+            prev_commit = cp.prev_commit;
             loop {
                 let t = self.next_knot as f64 * self.cfg.knot_period;
                 if t > t_check {
                     break;
+                }
+                if (self.next_knot - knot0) % CHECKPOINT_KNOTS == 0
+                    && checkpoints.last().is_none_or(|c| c.knot < self.next_knot)
+                {
+                    checkpoints.push(Checkpoint {
+                        knot: self.next_knot,
+                        prev: self.prev,
+                        pending: self.pending.len(),
+                        bad: bad.len(),
+                        past_commit,
+                        knot_commit,
+                        prev_commit,
+                    });
                 }
                 if t > t_commit && !past_commit {
                     // The state after the last committed knot (kept once, not per knot).
@@ -862,10 +952,11 @@ impl<'k> Planner<'k> {
                     Some((s, x)) => {
                         let r = 0.7 * x.sqrt() * w + self.cfg.grid_step;
                         let i0 = win.partition_point(|p| p.s < s - r).max(1);
-                        for p in win.iter_mut().take(n).skip(i0) {
+                        for (i, p) in win.iter_mut().enumerate().take(n).skip(i0) {
                             if p.s > s + r {
                                 break;
                             }
+                            dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                             p.x_repair = p.x_repair.min(x).max(floor(p));
                             if b.jerk {
                                 p.a_scale = (p.a_scale * 0.8).max(0.05);
@@ -878,18 +969,20 @@ impl<'k> Planner<'k> {
                         let hi = self.raw.raw_s(b.t) + self.cfg.grid_step;
                         let f = (0.9 / b.ratio).clamp(0.25, 0.85);
                         let i0 = win.partition_point(|p| p.s < lo).max(1);
-                        for (p, &x) in win.iter_mut().zip(&self.topp.x).take(n).skip(i0) {
+                        let lowered = win.iter_mut().zip(&self.topp.x).enumerate();
+                        for (i, (p, &x)) in lowered.take(n).skip(i0) {
                             if p.s > hi {
                                 break;
                             }
+                            dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                             p.x_repair = p.x_repair.min(x * f).max(floor(p));
                         }
                     }
                 }
             }
+            old_x.clone_from(&self.topp.x);
+            old_u.clone_from(&self.topp.u);
             self.raw.truncate(len0, t_end0, s_end0);
-            self.next_knot = knot0;
-            self.prev = prev0;
         }
         self.raw.truncate(commit.0, commit.1, commit.2);
         self.next_knot = knot_commit;
@@ -906,6 +999,8 @@ impl<'k> Planner<'k> {
             self.figures(kc, n, dwell);
         }
         self.w0 += kc;
+        self.topp.advance(kc);
+        self.aux.advance(kc);
         if last {
             self.final_standstill();
         }
@@ -935,8 +1030,9 @@ impl<'k> Planner<'k> {
             .solve(&self.grid[w0..], Variant::Bound, self.x0_bound);
         self.stats.bound_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
         self.x0_bound = self.aux.x[kc];
+        // Same grid: the bound's rows with c = 1 hold the Cartesian ones.
         self.aux
-            .solve(&self.grid[w0..], Variant::Cartesian, self.x0_cart);
+            .resolve(&self.grid[w0..], Variant::Cartesian, self.x0_cart, 0..n);
         self.stats.cartesian_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
         self.x0_cart = self.aux.x[kc];
         for i in 0..=kc {
@@ -1099,28 +1195,28 @@ impl<'k> Planner<'k> {
         let feed = p1.norm() * v;
         let inv = &self.inv;
         let mv = self.cfg.velocity_margin;
-        let mut r: f64 = feed / seg.feed / (mv * FEED_SLACK);
+        let mut r = worse(0.0, feed / seg.feed / (mv * FEED_SLACK));
         if seg.ang_feed.is_finite() {
-            r = r.max(wd.norm() / seg.ang_feed / (mv * FEED_SLACK));
+            r = worse(r, wd.norm() / seg.ang_feed / (mv * FEED_SLACK));
         }
         for k in 0..3 {
-            r = r.max(wd[k].abs() * inv.angular_velocity);
-            r = r.max(pdd[k].abs() * inv.cart_accel);
-            r = r.max(wdd[k].abs() * inv.angular_accel);
+            r = worse(r, wd[k].abs() * inv.angular_velocity);
+            r = worse(r, pdd[k].abs() * inv.cart_accel);
+            r = worse(r, wdd[k].abs() * inv.angular_accel);
         }
         for j in 0..6 {
-            r = r.max(qd[j].abs() * inv.joint_velocity[j]);
-            r = r.max(qdd[j].abs() * inv.joint_accel[j]);
+            r = worse(r, qd[j].abs() * inv.joint_velocity[j]);
+            r = worse(r, qdd[j].abs() * inv.joint_accel[j]);
         }
         if let Some(p) = &self.prev {
             let dt = t - p.t;
             if dt > 0.0 {
                 let idt = 1.0 / dt;
                 for j in 0..6 {
-                    r = r.max((qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
+                    r = worse(r, (qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
                 }
                 for k in 0..3 {
-                    r = r.max((pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
+                    r = worse(r, (pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
                 }
             }
         }

@@ -14,6 +14,10 @@
 //! root in [0, x_max], found by Newton steps from x_max on the active pieces (monotone, finite).
 //! (0, 0) is always feasible, so K_i's lower end is 0. The forward pass reuses the rows the
 //! backward pass built and imposes x_i+1 ∈ K_i+1 in closed form (u ≤ (K_i+1 − x_i)/2Δ).
+//! The rows are built once per window and kept for its later solves (`Topp::resolve`: the
+//! dips held, each repair, the baseline on the bound's rows) and for the next window's
+//! overlap (`Topp::advance`); a re-solve after a local change redoes the passes only as far
+//! as they change, bit-identical to a full solve.
 //! Tests: `tests/topp.rs` and below.
 //!
 //! The start x_0 is the committed motion's and is never clamped into K_0: a streaming window
@@ -112,45 +116,89 @@ struct Row {
     w: f64,
 }
 
-/// The rows of interval i in (u, x_i), written into `buf`; returns the x-only upper bound
-/// from rows with α = 0.
-#[allow(clippy::too_many_arguments)]
+/// The rows of interval i in (u, x_i) for every row k (joints first, then `CART`…), appended
+/// to `buf`; returns where the Cartesian rows start in `buf` and the x-only upper bounds from
+/// rows with α = 0 among the joint and among the Cartesian rows.
 fn interval(
     p: &GridPoint,
     q: &GridPoint,
     delta: f64,
-    first: usize,
     cp: f64,
     cq: f64,
     buf: &mut Vec<Row>,
-) -> f64 {
-    buf.clear();
-    let mut xcap = f64::INFINITY;
-    let mut row = |al: f64, be: f64, ga: f64| {
-        if al.abs() > 1e-300 {
-            buf.push(Row {
-                m: -be / al,
-                w: ga / al.abs(),
-            });
-        } else if be != 0.0 {
-            xcap = xcap.min(ga / be.abs());
+) -> (usize, f64, f64) {
+    let mut xcap = [f64::INFINITY; 2];
+    let mut cart = buf.len();
+    let mut block = buf.len();
+    for k in 0..ROWS {
+        if k == CART {
+            cart = buf.len();
+            block = cart;
         }
-    };
-    for k in first..ROWS {
         if p.a[k] == 0.0 && p.b[k] == 0.0 && q.a[k] == 0.0 && q.b[k] == 0.0 {
             continue; // e.g. the angle rows of a move without rotation
         }
+        let cap = &mut xcap[usize::from(k >= CART)];
+        let mut row = |al: f64, be: f64, ga: f64| {
+            if al.abs() > 1e-300 {
+                let r = Row {
+                    m: -be / al,
+                    w: ga / al.abs(),
+                };
+                // A row of the same slope as the one before it: only the narrower of the two
+                // can bound u, and where both tie the one before was the first to (u_range
+                // takes the first of equal bounds), so one row of the smaller w gives the
+                // same range and slopes. On a line every Cartesian row has m = 0: 18 rows
+                // per interval became 13.
+                let len = buf.len();
+                match buf.last_mut() {
+                    Some(last) if len > block && last.m == r.m => {
+                        last.w = last.w.min(r.w);
+                    }
+                    _ => buf.push(r),
+                }
+            } else if be != 0.0 {
+                *cap = cap.min(ga / be.abs());
+            }
+        };
         // At s_i: a·u + b·x; at s_i+1: a′·u + b′·(x + 2Δu).
         row(p.a[k], p.b[k], cp);
         row(q.a[k] + 2.0 * delta * q.b[k], q.b[k], cq);
     }
-    xcap
+    (cart, xcap[0], xcap[1])
 }
 
-/// u range at x from the rows and, with `next` = (2Δ, K_i+1.hi), from 0 ≤ x + 2Δu ≤ K_i+1.hi:
-/// (lower, upper, slope of the active lower, slope of the active upper).
+/// Where interval i's rows are (`rows[a..b]`, its Cartesian rows from `cart`), the x caps of
+/// its rows with α = 0 (joint rows, Cartesian rows) and the row limits it was built with.
+#[derive(Debug, Clone, Copy, Default)]
+struct Span {
+    a: u32,
+    cart: u32,
+    b: u32,
+    xcap_joint: f64,
+    xcap_cart: f64,
+    cp: f64,
+    cq: f64,
+}
+
+impl Span {
+    /// The rows and x cap a pass with rows from `first` uses.
+    fn rows<'r>(&self, rows: &'r [Row], first: usize) -> (&'r [Row], f64) {
+        if first >= CART {
+            (&rows[self.cart as usize..self.b as usize], self.xcap_cart)
+        } else {
+            (
+                &rows[self.a as usize..self.b as usize],
+                self.xcap_joint.min(self.xcap_cart),
+            )
+        }
+    }
+}
+
+/// u range at x from the rows: (lower, upper, slope of the active lower, slope of the
+/// active upper).
 #[inline]
-fn u_range(rows: &[Row], x: f64, next: Option<(f64, f64)>) -> (f64, f64, f64, f64) {
+fn u_range(rows: &[Row], x: f64) -> (f64, f64, f64, f64) {
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let (mut sl, mut sh) = (0.0, 0.0);
     for r in rows {
@@ -164,51 +212,115 @@ fn u_range(rows: &[Row], x: f64, next: Option<(f64, f64)>) -> (f64, f64, f64, f6
             sl = r.m;
         }
     }
-    if let Some((d2, h1)) = next {
-        let m = -1.0 / d2;
-        if (h1 - x) / d2 < hi {
-            hi = (h1 - x) / d2;
-            sh = m;
+    (lo, hi, sl, sh)
+}
+
+/// The rows' u range at x without the slopes: the same bounds as `u_range` (a bound is the
+/// smallest or largest of the rows' values either way), a loop without the dependent slope
+/// moves; the slopes are only needed for the Newton steps of `max_x`, rarely taken.
+#[inline]
+fn u_bounds(rows: &[Row], x: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for r in rows {
+        let c = r.m * x;
+        let (a, b) = (c + r.w, c - r.w);
+        if a < hi {
+            hi = a;
         }
-        if -x / d2 > lo {
-            lo = -x / d2;
-            sl = m;
+        if b > lo {
+            lo = b;
         }
+    }
+    (lo, hi)
+}
+
+/// The rows' u range at x (`u_range`) narrowed by 0 ≤ x + 2Δu ≤ K_i+1.hi, `next` = (2Δ,
+/// K_i+1.hi).
+#[inline]
+fn with_next(
+    (mut lo, mut hi, mut sl, mut sh): (f64, f64, f64, f64),
+    x: f64,
+    (d2, h1): (f64, f64),
+) -> (f64, f64, f64, f64) {
+    let m = -1.0 / d2;
+    if (h1 - x) / d2 < hi {
+        hi = (h1 - x) / d2;
+        sh = m;
+    }
+    if -x / d2 > lo {
+        lo = -x / d2;
+        sl = m;
     }
     (lo, hi, sl, sh)
 }
 
-/// Largest x ∈ [0, min(x_max, xcap)] with a feasible u (the upper end of K_i).
-fn max_x(rows: &[Row], xcap: f64, next: (f64, f64), x_max: f64) -> f64 {
+/// The rows' u range (lower, upper) at one x, kept from the backward pass for the forward one
+/// (which needs it at x_i: on the envelope's upper edge that is the x K_i's end was found at).
+#[derive(Debug, Clone, Copy)]
+struct Seen {
+    x: f64,
+    lo: f64,
+    hi: f64,
+}
+
+impl Seen {
+    const NONE: Seen = Seen {
+        x: f64::NAN,
+        lo: 0.0,
+        hi: 0.0,
+    };
+}
+
+/// Largest x ∈ [0, min(x_max, xcap)] with a feasible u (the upper end of K_i), and the rows'
+/// u range there if it was evaluated at that x.
+fn max_x(rows: &[Row], xcap: f64, next: (f64, f64), x_max: f64) -> (f64, Seen) {
     let mut x = x_max.min(xcap).max(0.0);
     for _ in 0..64 {
-        let (lo, hi, sl, sh) = u_range(rows, x, Some(next));
+        let (lo_r, hi_r) = u_bounds(rows, x);
+        let (lo, hi, _, _) = with_next((lo_r, hi_r, 0.0, 0.0), x, next);
         let g = hi - lo;
         if g >= -1e-12 * (1.0 + hi.abs().max(lo.abs())) {
-            return x;
+            return (
+                x,
+                Seen {
+                    x,
+                    lo: lo_r,
+                    hi: hi_r,
+                },
+            );
         }
+        let (lo, hi, sl, sh) = with_next(u_range(rows, x), x, next);
+        let g = hi - lo;
         // g ≤ the linear piece through the active pair, whose root bounds K's end from above.
         let slope = sh - sl;
         if slope >= 0.0 {
-            return 0.0;
+            return (0.0, Seen::NONE);
         }
         let nx = x - g / slope;
         if nx.is_nan() || nx >= x || nx <= 0.0 {
-            return nx.clamp(0.0, x);
+            return (nx.clamp(0.0, x), Seen::NONE);
         }
         x = nx;
     }
-    x
+    (x, Seen::NONE)
 }
 
 /// Reusable buffers of the passes.
 #[derive(Debug, Default)]
 pub(crate) struct Topp {
     half: Vec<Row>,
-    /// The rows of each interval as the backward pass built them (`span[i]` into `rows`),
-    /// reused by the forward pass: building them was a third of a solve.
+    /// The rows of every interval (`span[i]` into `rows`), built once per grid and reused by
+    /// both passes and by every later `resolve` on it (building them was a third of a solve,
+    /// and a window was solved 4–6 times: envelope, dips held, repairs, bound, baseline).
     rows: Vec<Row>,
-    span: Vec<(u32, u32)>,
+    span: Vec<Span>,
+    /// Per interval, the rows' u range where the backward pass last evaluated them.
+    seen: Vec<Seen>,
+    /// How many of the intervals in `span` are the first ones of the next `solve`'s grid
+    /// (`advance`).
+    carried: usize,
+    /// The variant of the last pass (a `resolve` under another one redoes both passes).
+    last: Option<Variant>,
     /// Upper ends of the controllable sets.
     pub hi: Vec<f64>,
     /// The profile x_i = ṡ_i².
@@ -221,46 +333,170 @@ impl Topp {
     /// Plans x over `grid` from x_0 = `x0` to a stop at the last point.
     pub fn solve(&mut self, grid: &[GridPoint], variant: Variant, x0: f64) {
         let n = grid.len();
+        let (_, c) = variant.rows();
+        let carried = std::mem::take(&mut self.carried).min(n.saturating_sub(1));
+        self.span.truncate(carried);
+        self.rows
+            .truncate(self.span.last().map_or(0, |sp| sp.b as usize));
+        // The intervals carried over from the last window: rebuilt only where their row
+        // limits changed (in place, as `resolve` does).
+        self.rebuild(grid, variant, 0..carried);
+        for i in carried..n.saturating_sub(1) {
+            let (p, q) = (&grid[i], &grid[i + 1]);
+            let delta = q.s - p.s;
+            let (cp, cq) = (c * variant.scale(p), c * variant.scale(q));
+            let a = self.rows.len();
+            let (cart, xcap_joint, xcap_cart) = if delta > 0.0 {
+                interval(p, q, delta, cp, cq, &mut self.rows)
+            } else {
+                (a, f64::INFINITY, f64::INFINITY)
+            };
+            self.span.push(Span {
+                a: a as u32,
+                cart: cart as u32,
+                b: self.rows.len() as u32,
+                xcap_joint,
+                xcap_cart,
+                cp,
+                cq,
+            });
+        }
         self.hi.clear();
         self.hi.resize(n, 0.0);
+        self.seen.clear();
+        self.seen.resize(n.saturating_sub(1), Seen::NONE);
         self.x.clear();
         self.x.resize(n, 0.0);
         self.u.clear();
         self.u.resize(n.saturating_sub(1), 0.0);
+        self.last = None;
+        self.passes(grid, variant, x0, 0..n);
+    }
+
+    /// Plans x again on the grid of the last `solve`, where only the caps (`x_repair`,
+    /// `x_erode`) and `a_scale` of the points in `dirty` changed (or the variant): the rows of
+    /// the intervals whose row limits changed are rebuilt, the others reused, and the passes
+    /// redo only what those points can change (the backward pass down to where K_i comes out
+    /// as before, the forward pass from there until x_i does). Bit-identical to `solve`.
+    pub fn resolve(
+        &mut self,
+        grid: &[GridPoint],
+        variant: Variant,
+        x0: f64,
+        dirty: std::ops::Range<usize>,
+    ) {
+        let n = grid.len();
+        debug_assert_eq!(self.span.len(), n.saturating_sub(1));
+        let dirty = if self.last == Some(variant) {
+            dirty.start.min(n)..dirty.end.min(n)
+        } else {
+            0..n
+        };
+        self.rebuild(
+            grid,
+            variant,
+            dirty.start.saturating_sub(1)..dirty.end.min(n.saturating_sub(1)),
+        );
+        self.passes(grid, variant, x0, dirty);
+    }
+
+    /// The next `solve` is on this grid without its first `k` points (a streaming window
+    /// committed them) and with points appended: the rows of the intervals both grids share
+    /// are kept (a window overlaps the next by its `reserve`: a third of its intervals).
+    pub fn advance(&mut self, k: usize) {
+        if k >= self.span.len() {
+            self.carried = 0;
+            return;
+        }
+        let off = self.span[k].a;
+        self.span.drain(..k);
+        for sp in &mut self.span {
+            sp.a -= off;
+            sp.cart -= off;
+            sp.b -= off;
+        }
+        self.rows.drain(..off as usize);
+        self.carried = self.span.len();
+    }
+
+    /// Rebuilds the rows of the intervals in `range` whose row limits changed.
+    fn rebuild(&mut self, grid: &[GridPoint], variant: Variant, range: std::ops::Range<usize>) {
+        let (_, c) = variant.rows();
+        for i in range {
+            let (p, q) = (&grid[i], &grid[i + 1]);
+            let (cp, cq) = (c * variant.scale(p), c * variant.scale(q));
+            let sp = &mut self.span[i];
+            if sp.cp.to_bits() == cp.to_bits() && sp.cq.to_bits() == cq.to_bits() {
+                continue;
+            }
+            (sp.cp, sp.cq) = (cp, cq);
+            if q.s - p.s <= 0.0 {
+                continue; // no rows
+            }
+            // The number of rows does not depend on their limits: rebuilt in place.
+            self.half.clear();
+            let (cart, xcap_joint, xcap_cart) = interval(p, q, q.s - p.s, cp, cq, &mut self.half);
+            self.rows[sp.a as usize..sp.b as usize].copy_from_slice(&self.half);
+            (sp.cart, sp.xcap_joint, sp.xcap_cart) = (sp.a + cart as u32, xcap_joint, xcap_cart);
+        }
+    }
+
+    /// The backward and forward passes, for a change of the points in `dirty` since the last
+    /// passes (all of them after `solve` or a change of variant).
+    fn passes(
+        &mut self,
+        grid: &[GridPoint],
+        variant: Variant,
+        x0: f64,
+        dirty: std::ops::Range<usize>,
+    ) {
+        let n = grid.len();
         if n == 0 {
             return;
         }
-        let (first, c) = variant.rows();
-        self.rows.clear();
-        self.span.clear();
-        self.span.resize(n, (0, 0));
-        // Backward pass: K_{n−1} = {0}; K_i from K_{i+1}.
-        for i in (0..n - 1).rev() {
+        let full = self.last != Some(variant);
+        self.last = Some(variant);
+        let (first, _) = variant.rows();
+        // Backward pass: K_{n−1} = {0}; K_i from K_{i+1}. Interval i depends on points i and
+        // i + 1 and on K_{i+1}: above the dirty points nothing changes, below them K_i does
+        // only while K_{i+1} did.
+        let top = if full { n - 1 } else { dirty.end.min(n - 1) };
+        // The first and last interval whose forward step may differ.
+        let (mut f0, mut f1) = (usize::MAX, 0);
+        let mut next_changed = false;
+        for i in (0..top).rev() {
+            if !full && i + 1 < dirty.start && !next_changed {
+                break;
+            }
+            let old = self.hi[i];
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
             let xm = variant.xmax(p);
-            if xm <= 0.0 || delta <= 0.0 {
-                self.hi[i] = if delta <= 0.0 {
+            (self.hi[i], self.seen[i]) = if xm <= 0.0 || delta <= 0.0 {
+                let hi = if delta <= 0.0 {
                     self.hi[i + 1].min(xm)
                 } else {
                     0.0
                 };
-                continue;
+                (hi, Seen::NONE)
+            } else {
+                let (rows, xcap) = self.span[i].rows(&self.rows, first);
+                // With 0 ≤ x + 2Δu ≤ K_{i+1}.hi.
+                max_x(rows, xcap, (2.0 * delta, self.hi[i + 1]), xm)
+            };
+            next_changed = old.to_bits() != self.hi[i].to_bits();
+            if i + 1 >= dirty.start {
+                // Its rows may have been rebuilt.
+                f0 = f0.min(i);
+                f1 = f1.max(i);
             }
-            let xcap = interval(
-                p,
-                q,
-                delta,
-                first,
-                c * variant.scale(p),
-                c * variant.scale(q),
-                &mut self.half,
-            );
-            let start = self.rows.len() as u32;
-            self.rows.extend_from_slice(&self.half);
-            self.span[i] = (start, self.rows.len() as u32);
-            // With 0 ≤ x + 2Δu ≤ K_{i+1}.hi.
-            self.hi[i] = max_x(&self.half, xcap, (2.0 * delta, self.hi[i + 1]), xm);
+            if next_changed && i > 0 {
+                f0 = f0.min(i - 1);
+                f1 = f1.max(i - 1);
+            }
+        }
+        if full {
+            (f0, f1) = (0, n - 1);
         }
         // Forward pass: the largest u keeping x_{i+1} controllable.
         // x_0 is where the committed motion stands: never clamped (a jump of ṡ in the raw
@@ -268,51 +504,49 @@ impl Topp {
         // a new window's dip hold or repair put behind it) decelerates back into the
         // controllable sets as hard as the acceleration rows allow, below.
         self.x[0] = if grid[0].stop { 0.0 } else { x0.max(0.0) };
-        for i in 0..n - 1 {
+        for i in f0..n - 1 {
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
             let xi = self.x[i];
+            let old = self.x[i + 1];
             if delta <= 0.0 {
                 self.x[i + 1] = xi.min(self.hi[i + 1]);
-                continue;
-            }
-            let (a, b) = self.span[i];
-            let rows: &[Row] = if a == b {
-                // Not built by the backward pass (x_max = 0 there).
-                interval(
-                    p,
-                    q,
-                    delta,
-                    first,
-                    c * variant.scale(p),
-                    c * variant.scale(q),
-                    &mut self.half,
-                );
-                &self.half
             } else {
-                &self.rows[a as usize..b as usize]
-            };
-            let h1 = self.hi[i + 1];
-            // The rows, then 0 ≤ x + 2Δu ≤ K_{i+1}.hi in closed form.
-            let (lo_r, hi_r, _, _) = u_range(rows, xi, None);
-            let lo = lo_r.max(-xi / (2.0 * delta));
-            let hi = hi_r.min((h1 - xi) / (2.0 * delta));
-            let xn = if hi >= lo {
-                (xi + 2.0 * delta * hi).clamp(0.0, h1)
-            } else {
-                // Outside K_i: the rows alone (without x_i+1 ∈ K_i+1) give the u range; head
-                // for K_i+1 as fast as they allow, and only a stop ahead forces the rest.
-                let want = (h1 - xi) / (2.0 * delta);
-                let u = if lo_r <= hi_r {
-                    want.max(lo_r).min(hi_r)
+                let (rows, _) = self.span[i].rows(&self.rows, first);
+                let h1 = self.hi[i + 1];
+                // The rows, then 0 ≤ x + 2Δu ≤ K_{i+1}.hi in closed form. Riding K_i's upper
+                // end (cruising at a cap, braking into one), the backward pass has already
+                // evaluated the rows at x_i: more than half the forward steps of la_peinture.
+                let seen = self.seen[i];
+                let (lo_r, hi_r) = if seen.x == xi {
+                    (seen.lo, seen.hi)
                 } else {
-                    0.5 * (lo + hi)
+                    u_bounds(rows, xi)
                 };
-                let xn = (xi + 2.0 * delta * u).max(0.0);
-                if q.stop { 0.0 } else { xn }
-            };
-            self.u[i] = (xn - xi) / (2.0 * delta);
-            self.x[i + 1] = xn;
+                let lo = lo_r.max(-xi / (2.0 * delta));
+                let hi = hi_r.min((h1 - xi) / (2.0 * delta));
+                let xn = if hi >= lo {
+                    (xi + 2.0 * delta * hi).clamp(0.0, h1)
+                } else {
+                    // Outside K_i: the rows alone (without x_i+1 ∈ K_i+1) give the u range;
+                    // head for K_i+1 as fast as they allow, and only a stop ahead forces the
+                    // rest.
+                    let want = (h1 - xi) / (2.0 * delta);
+                    let u = if lo_r <= hi_r {
+                        want.max(lo_r).min(hi_r)
+                    } else {
+                        0.5 * (lo + hi)
+                    };
+                    let xn = (xi + 2.0 * delta * u).max(0.0);
+                    if q.stop { 0.0 } else { xn }
+                };
+                self.u[i] = (xn - xi) / (2.0 * delta);
+                self.x[i + 1] = xn;
+            }
+            // Past the last changed interval, an unchanged x_i+1 leaves the rest as it was.
+            if i >= f1 && old.to_bits() == self.x[i + 1].to_bits() {
+                break;
+            }
         }
     }
 
@@ -329,10 +563,17 @@ impl Topp {
 /// Holds the profile at every dip (a point below a neighbour and not above the other) for
 /// about T: the filter averages ṡ over T, so a V-shaped dip would be filled in by ≈ A·T/4;
 /// capping the profile at the dip's value over ±0.55·ṡ·T gives it a flat bottom of ≥ T
-/// (plateau edges are dips too). Writes `x_erode`; `x` is a solution on `grid`.
-pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64, variant: Variant) -> bool {
+/// (plateau edges are dips too). Writes `x_erode`; `x` is a solution on `grid`. Returns
+/// whether a cap fell below `x`, and the points whose caps it wrote (for `Topp::resolve`).
+pub(crate) fn erode(
+    grid: &mut [GridPoint],
+    x: &[f64],
+    window: f64,
+    variant: Variant,
+) -> (bool, std::ops::Range<usize>) {
     let mut changed = false;
     let n = x.len().min(grid.len());
+    let mut wrote = n..0; // empty until a cap is written
     for j in 0..n {
         let xl = if j > 0 { x[j - 1] } else { f64::INFINITY };
         let xr = if j + 1 < n { x[j + 1] } else { f64::INFINITY };
@@ -354,14 +595,16 @@ pub(crate) fn erode(grid: &mut [GridPoint], x: &[f64], window: f64, variant: Var
             changed |= x[i] > xj;
             grid[i].x_erode = grid[i].x_erode.min(xj);
         }
+        wrote.start = wrote.start.min(i);
         let mut i = j + 1;
         while i < n && grid[i].s - sj <= r {
             changed |= x[i] > xj;
             grid[i].x_erode = grid[i].x_erode.min(xj);
             i += 1;
         }
+        wrote.end = wrote.end.max(i);
     }
-    changed
+    (changed, wrote)
 }
 
 /// Time over Δ with constant s̈ from ṡ² = x0 to x1: 2Δ/(ṡ0 + ṡ1).
@@ -421,6 +664,57 @@ mod tests {
             );
             assert!(t.u.iter().all(|u| u.abs() <= 1000.0 * (1.0 + 1e-12)));
         }
+    }
+
+    /// A re-solve after local cap and `a_scale` changes (and after `advance`) equals a fresh
+    /// solve bit for bit: the planner relies on it to keep its output unchanged.
+    #[test]
+    fn resolve_equals_a_fresh_solve() {
+        let mut g = line(600, 60.0, 80.0, 2000.0);
+        for (i, p) in g.iter_mut().enumerate() {
+            let f = i as f64;
+            p.b[CART + 1] = 1e-6 * (0.05 * f).sin();
+            p.a[CART + 2] = 1e-4 * (0.03 * f).cos();
+            p.x_jerk = 5000.0 + 3000.0 * (0.02 * f).sin();
+            p.stop = i == 0 || i == 600 || i == 300;
+        }
+        let variant = Variant::Envelope { v: 0.999, a: 0.995 };
+        let same = |a: &Topp, b: &Topp| {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a.x), bits(&b.x));
+            assert_eq!(bits(&a.u), bits(&b.u));
+            assert_eq!(bits(&a.hi), bits(&b.hi));
+        };
+        let mut t = Topp::default();
+        t.solve(&g, variant, 100.0);
+        for (lo, hi, cap, scale) in [
+            (100, 140, 900.0, 1.0),
+            (20, 25, 10.0, 0.8),
+            (400, 420, 2500.0, 1.0),
+            (350, 351, 1.0, 0.5),
+            (590, 600, 50.0, 1.0),
+        ] {
+            for p in &mut g[lo..hi] {
+                p.x_erode = p.x_erode.min(cap);
+                p.a_scale *= scale;
+            }
+            t.resolve(&g, variant, 100.0, lo..hi);
+            let mut fresh = Topp::default();
+            fresh.solve(&g, variant, 100.0);
+            same(&t, &fresh);
+        }
+        // The next window: the first 250 points committed, 100 appended.
+        t.advance(250);
+        let mut next: Vec<GridPoint> = g[250..].to_vec();
+        let more = line(100, 10.0, 80.0, 2000.0);
+        next.extend(more[1..].iter().map(|p| GridPoint {
+            s: p.s + 60.0,
+            ..*p
+        }));
+        t.solve(&next, variant, 50.0);
+        let mut fresh = Topp::default();
+        fresh.solve(&next, variant, 50.0);
+        same(&t, &fresh);
     }
 
     #[test]
