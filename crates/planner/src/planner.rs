@@ -1091,11 +1091,12 @@ impl<'k> Planner<'k> {
                 }
             }
             let r = rv.max(ra);
-            // A speed cap is checked to 10⁻⁵ of the margin-scaled cap: the filter overshoots
-            // a held dip by up to ~10⁻⁶ where the grid resolves the hold's edge coarsely (a
-            // spline's end pieces, 0.8 mm apart), far inside the velocity margin (10⁻³), and
-            // each such repair cost a 5 % slowdown over ±0.7·ṡ·T.
-            if rv > 1.0 + 1e-5 || ra > 1.0 + 1e-7 {
+            // A speed cap is checked to 3·10⁻⁴ of the margin-scaled cap: the filter overshoots
+            // a held dip by up to a few 10⁻⁴ where the grid resolves the hold's edge coarsely (a
+            // spline's end pieces, 0.8 mm apart), still inside the velocity margin (10⁻³), and
+            // each such repair cost a 5 % slowdown over ±0.7·ṡ·T (10⁻⁵: la_peinture 403
+            // repaired windows, 1051.8 s; 3·10⁻⁴: 292, 1047.0 s; tball-pocket 5397 → 5232 s).
+            if rv > 1.0 + 3e-4 || ra > 1.0 + 1e-7 {
                 bad.push(Bad {
                     t,
                     ratio: r,
