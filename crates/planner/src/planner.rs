@@ -25,7 +25,10 @@
 //! knots and repair rounds that resume where the envelope changed, `throughput 5000` takes
 //! 0.62 G instructions (0.75 G before the row reuse and resumed repairs, 2.24 G before the
 //! fit; `throughput 100000`: dense CAM ≈ 2640× real time on one core with the bound and
-//! baseline, 2800× without, long lines ≈ 3790× and 4150×).
+//! baseline, 2800× without, long lines ≈ 3790× and 4150×). On large corpus programs
+//! (`controller/benches/corpus_plan.rs`): 1 970–4 800× with the bound and baseline,
+//! 2 200–4 800× without, the slowest a laser raster whose micro-blends at row reversals
+//! still need 292 repaired windows.
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;
