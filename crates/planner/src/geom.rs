@@ -64,6 +64,12 @@ pub(crate) enum Shape {
     Quintic { c: [V6; 6], speed: f64 },
 }
 
+/// A helix's radial direction e(φ) = u·cos φ + v·sin φ and its tangent e⊥(φ) = e′(φ).
+fn frame(u: &Vec3, v: &Vec3, phi: f64) -> (Vec3, Vec3) {
+    let (sn, cs) = phi.sin_cos();
+    (u * cs + v * sn, v * cs - u * sn)
+}
+
 fn join(p: Vec3, a: Vec3) -> V6 {
     V6::new(p.x, p.y, p.z, a.x, a.y, a.z)
 }
@@ -91,9 +97,7 @@ impl Shape {
                 da,
             } => {
                 let phi = w * s;
-                let (sn, cs) = phi.sin_cos();
-                let e = u * cs + v * sn; // e(φ)
-                let ep = v * cs - u * sn; // e′ = e⊥, e⊥′ = −e
+                let (e, ep) = frame(&u, &v, phi); // e(φ); e′ = e⊥, e⊥′ = −e
                 let r = r0 + dr * phi;
                 // d/dφ: p_φ = r′e + r·e⊥ + k·n; p_φφ = 2r′e⊥ − r·e; p_φφφ = −3r′e − r·e⊥.
                 let p = c + e * r + n * (k * phi);
@@ -198,11 +202,11 @@ impl Shape {
             } => {
                 // φ → φ + φ₀: the frame turns by φ₀, the radius and the height advance.
                 let phi = w * from;
-                let (sn, cs) = phi.sin_cos();
+                let (u1, v1) = frame(&u, &v, phi);
                 Shape::Helix {
                     c: c + n * (k * phi),
-                    u: u * cs + v * sn,
-                    v: v * cs - u * sn,
+                    u: u1,
+                    v: v1,
                     n,
                     r0: r0 + dr * phi,
                     dr,

@@ -678,12 +678,12 @@ impl PathBuilder {
         // even next to a rapid: the path has no corner, only the feed cap changes, and the
         // envelope decelerates to the lower cap before it (LinuxCNC's TP blends rapids too).
         let gentle = prev.feed.min(next.feed) >= RAPID_FEED_STEP * prev.feed.max(next.feed);
+        let tol = self.tolerance(&prev);
         if turn < TANGENT && !exact_stop && (gentle || !(prev.rapid || next.rapid)) {
             // A curvature step (line → tangent arc, arcs of different radii) becomes a ramp
             // of curvature within `G64 P`; where none fits, the planner caps the speed at the
             // step instead (`planner.rs`).
             let arcs = prev.kind == SegmentKind::Arc || next.kind == SegmentKind::Arc;
-            let tol = self.tolerance(&prev);
             if arcs
                 && !(prev.rapid || next.rapid)
                 && tol > 0.0
@@ -693,28 +693,16 @@ impl PathBuilder {
                 self.emit_blended(prev, trim, blend, next);
                 return;
             }
-            self.emit(&prev, trim, prev.len, None);
-            self.pending = Some((next, 0.0));
-            return;
+            return self.emit_whole(prev, trim, None, next);
         }
-        if exact_stop || prev.rapid || next.rapid {
-            self.emit(&prev, trim, prev.len, Some(0.0));
-            self.pending = Some((next, 0.0));
-            return;
-        }
-        let tol = self.tolerance(&prev);
-        if tol <= 0.0 {
-            self.emit(&prev, trim, prev.len, Some(0.0));
-            self.pending = Some((next, 0.0));
-            return;
+        if exact_stop || prev.rapid || next.rapid || tol <= 0.0 {
+            return self.emit_whole(prev, trim, Some(0.0), next);
         }
         if prev.kind != SegmentKind::Line || next.kind != SegmentKind::Line {
             // Next to an arc: a quintic G2 blend, or an exact stop where none fits.
-            if let Some(blend) = self.arc_blend(&prev, &next, tol) {
-                self.emit_blended(prev, trim, blend, next);
-            } else {
-                self.emit(&prev, trim, prev.len, Some(0.0));
-                self.pending = Some((next, 0.0));
+            match self.arc_blend(&prev, &next, tol) {
+                Some(blend) => self.emit_blended(prev, trim, blend, next),
+                None => self.emit_whole(prev, trim, Some(0.0), next),
             }
             return;
         }
@@ -731,9 +719,7 @@ impl PathBuilder {
             d = d.min(16.0 * self.orientation_tolerance / (3.0 * da));
         }
         if d <= 1e-9 {
-            self.emit(&prev, trim, prev.len, Some(0.0));
-            self.pending = Some((next, 0.0));
-            return;
+            return self.emit_whole(prev, trim, Some(0.0), next);
         }
         self.emit(&prev, trim, prev.len - d, None);
         let c = prev.end;
@@ -763,6 +749,12 @@ impl PathBuilder {
         };
         self.emit(&blend, 0.0, blend.len, None);
         self.pending = Some((next, d));
+    }
+
+    /// Emits the rest of `prev` whole (`stop`: stopping at its end); `next` waits, uncut.
+    fn emit_whole(&mut self, prev: Prim, trim: f64, stop: Option<f64>, next: Prim) {
+        self.emit(&prev, trim, prev.len, stop);
+        self.pending = Some((next, 0.0));
     }
 
     /// Emits `prev` up to the blend's cut, then the blend; `next` waits, its first d cut.
