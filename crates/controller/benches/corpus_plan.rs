@@ -16,6 +16,7 @@ use controller::program;
 use criterion::{Criterion, criterion_group, criterion_main};
 use gcode::Interpreter;
 use kinematics::{Pose, Tool};
+use machine::Machine;
 use planner::{Config, Limits, Planner};
 
 /// The corpus programs benchmarked (the largest CAM programs that fit the workspace).
@@ -48,9 +49,8 @@ struct Loaded {
     blocks: usize,
 }
 
-fn load(dir: &Path, name: &'static str) -> Loaded {
-    let m = machine::default_machine();
-    let setup = program::setup(&m, program::DEFAULT_TOOL_TABLE).expect("default tool table");
+fn load(m: &Machine, dir: &Path, name: &'static str) -> Loaded {
+    let setup = program::setup(m, program::DEFAULT_TOOL_TABLE).expect("default tool table");
     let text = std::fs::read_to_string(dir.join(name)).expect("corpus program readable");
     // CAM files often end without M2; the planner needs the end to stop.
     let text = format!("{text}\nM2\n");
@@ -65,10 +65,15 @@ fn load(dir: &Path, name: &'static str) -> Loaded {
     }
 }
 
-/// Plans every step; `timer` sees each push. Returns the program's duration (s).
-fn plan(steps: &[Step], lim: &Limits, cfg: &Config, mut timer: impl FnMut(f64)) -> f64 {
-    let m = machine::default_machine();
-    let start = Pose::from_mm_deg(program::start_pose(&m));
+/// Plans every step on `m`; `timer` sees each push. Returns the program's duration (s).
+fn plan(
+    m: &Machine,
+    steps: &[Step],
+    lim: &Limits,
+    cfg: &Config,
+    mut timer: impl FnMut(f64),
+) -> f64 {
+    let start = Pose::from_mm_deg(program::start_pose(m));
     let new = |tool, start| Planner::new(&m.kinematics, tool, start, *lim, *cfg).expect("plans");
     let (mut p, mut tool) = (new(Tool::NONE, start), Tool::NONE);
     let (mut duration, mut last) = (0.0, start);
@@ -118,17 +123,17 @@ fn benches(c: &mut Criterion) {
         figures: true,
         ..controller
     };
-    let programs: Vec<Loaded> = PROGRAMS.iter().map(|n| load(&dir, n)).collect();
+    let programs: Vec<Loaded> = PROGRAMS.iter().map(|n| load(&m, &dir, n)).collect();
     println!(
         "{:<48} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}",
         "program", "blocks", "program s", "µs/block", "p99 µs", "RTF", "RTF+fig"
     );
     for p in &programs {
         let mut pushes = Vec::with_capacity(p.blocks + 1);
-        let duration = plan(&p.steps, &lim, &controller, |t| pushes.push(t));
+        let duration = plan(&m, &p.steps, &lim, &controller, |t| pushes.push(t));
         let planning: f64 = pushes.iter().sum();
         let mut planning_fig = 0.0;
-        plan(&p.steps, &lim, &with_figures, |t| planning_fig += t);
+        plan(&m, &p.steps, &lim, &with_figures, |t| planning_fig += t);
         pushes.sort_by(f64::total_cmp);
         let p99 = pushes[(pushes.len() * 99 / 100).min(pushes.len() - 1)];
         println!(
@@ -146,7 +151,7 @@ fn benches(c: &mut Criterion) {
     g.sample_size(10);
     for p in &programs {
         g.bench_function(p.name, |b| {
-            b.iter(|| black_box(plan(&p.steps, &lim, &controller, |_| {})))
+            b.iter(|| black_box(plan(&m, &p.steps, &lim, &controller, |_| {})))
         });
     }
     g.finish();
