@@ -234,7 +234,8 @@ const CHECKPOINT_KNOTS: u64 = 256;
 struct Checkpoint {
     knot: u64,
     prev: Option<Prev>,
-    pending: usize,
+    /// Length of `out` (the knots of this window so far are its tail).
+    out: usize,
     bad: usize,
     past_commit: bool,
     knot_commit: u64,
@@ -348,7 +349,9 @@ pub struct Planner<'k> {
     raw: Raw,
     next_knot: u64,
     prev: Option<Prev>,
-    pending: Vec<Knot>,
+    /// Knots ready to pop; during `plan_window` its tail holds the window's tentative knots
+    /// (pushed in place and truncated by a repair round: moving them from a separate buffer
+    /// was one copy of every knot).
     out: VecDeque<Knot>,
     finished: bool,
     last_check: f64,
@@ -395,7 +398,6 @@ impl<'k> Planner<'k> {
             raw: Raw::new(lim.fir_window(cfg.filter_factor)),
             next_knot: 0,
             prev: None,
-            pending: Vec::new(),
             out: VecDeque::new(),
             finished: false,
             last_check: f64::NEG_INFINITY,
@@ -763,7 +765,7 @@ impl<'k> Planner<'k> {
             self.stats.dwell_s += self.grid[w0].dwell;
         }
         let (len0, t_end0, s_end0) = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
-        let (knot0, prev0) = (self.next_knot, self.prev);
+        let (knot0, prev0, out0) = (self.next_knot, self.prev, self.out.len());
         let variant = Variant::Envelope {
             v: self.cfg.velocity_margin,
             a: self.cfg.accel_margin,
@@ -773,7 +775,7 @@ impl<'k> Planner<'k> {
         for g in &mut self.grid[w0..] {
             g.x_erode = f64::INFINITY;
         }
-        self.topp.solve(&self.grid[w0..], variant, self.x0);
+        self.topp.solve(&self.grid[w0..], variant, self.x0, n);
         let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
         let mut bad: Vec<Bad> = Vec::new();
@@ -796,7 +798,7 @@ impl<'k> Planner<'k> {
         loop {
             if resolve {
                 self.topp
-                    .resolve(&self.grid[w0..], variant, self.x0, dirty.clone());
+                    .resolve(&self.grid[w0..], variant, self.x0, dirty.clone(), n);
                 dirty = n..0;
             }
             resolve = true;
@@ -830,7 +832,7 @@ impl<'k> Planner<'k> {
             let start = Checkpoint {
                 knot: knot0,
                 prev: prev0,
-                pending: 0,
+                out: out0,
                 bad: 0,
                 past_commit: false,
                 knot_commit: knot0,
@@ -855,7 +857,7 @@ impl<'k> Planner<'k> {
             };
             self.next_knot = cp.knot;
             self.prev = cp.prev;
-            self.pending.truncate(cp.pending);
+            self.out.truncate(cp.out);
             bad.truncate(cp.bad);
             past_commit = cp.past_commit;
             knot_commit = cp.knot_commit;
@@ -871,7 +873,7 @@ impl<'k> Planner<'k> {
                     checkpoints.push(Checkpoint {
                         knot: self.next_knot,
                         prev: self.prev,
-                        pending: self.pending.len(),
+                        out: self.out.len(),
                         bad: bad.len(),
                         past_commit,
                         knot_commit,
@@ -885,7 +887,13 @@ impl<'k> Planner<'k> {
                     prev_commit = self.prev;
                 }
                 let st = self.raw.filtered(t);
-                let (knot, qdd, pdd, ratio) = self.knot(t, st)?;
+                let (knot, qdd, pdd, ratio) = match self.knot(t, st) {
+                    Ok(k) => k,
+                    Err(e) => {
+                        self.out.truncate(out0); // nothing tentative is left to pop
+                        return Err(e);
+                    }
+                };
                 if ratio > 1.0 + 1e-7 {
                     bad.push(Bad {
                         t,
@@ -934,7 +942,7 @@ impl<'k> Planner<'k> {
                 }
                 self.next_knot += 1;
                 if t <= t_commit {
-                    self.pending.push(knot);
+                    self.out.push_back(knot);
                 }
             }
             if !past_commit {
@@ -990,10 +998,7 @@ impl<'k> Planner<'k> {
         self.raw.truncate(commit.0, commit.1, commit.2);
         self.next_knot = knot_commit;
         self.prev = prev_commit;
-        for k in self.pending.drain(..) {
-            self.out.push_back(k);
-            self.stats.knots += 1;
-        }
+        self.stats.knots += (self.out.len() - out0) as u64;
         self.x0 = self.topp.x[kc];
         let dwell: f64 = self.grid[w0 + 1..=w0 + kc].iter().map(|g| g.dwell).sum();
         self.stats.dwell_s += dwell;
@@ -1003,7 +1008,6 @@ impl<'k> Planner<'k> {
         }
         self.w0 += kc;
         self.topp.advance(kc);
-        self.aux.advance(kc);
         if last {
             self.final_standstill();
         }
@@ -1029,13 +1033,18 @@ impl<'k> Planner<'k> {
     /// The bound T*₂ and the Cartesian-only plan over the committed part [0, kc] of the window.
     fn figures(&mut self, kc: usize, n: usize, dwell: f64) {
         let w0 = self.w0;
-        self.aux
-            .solve(&self.grid[w0..], Variant::Bound, self.x0_bound);
+        self.aux.solve_with_rows_of(
+            &self.topp,
+            &self.grid[w0..],
+            Variant::Bound,
+            self.x0_bound,
+            kc,
+        );
         self.stats.bound_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
         self.x0_bound = self.aux.x[kc];
         // Same grid: the bound's rows with c = 1 hold the Cartesian ones.
         self.aux
-            .resolve(&self.grid[w0..], Variant::Cartesian, self.x0_cart, 0..n);
+            .resolve(&self.grid[w0..], Variant::Cartesian, self.x0_cart, 0..n, kc);
         self.stats.cartesian_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
         self.x0_cart = self.aux.x[kc];
         for i in 0..=kc {
@@ -1043,7 +1052,7 @@ impl<'k> Planner<'k> {
             let x = self.aux.x[i];
             let us = [
                 if i > 0 { self.aux.u[i - 1] } else { 0.0 },
-                if i < n - 1 { self.aux.u[i] } else { 0.0 },
+                if i < kc { self.aux.u[i] } else { 0.0 }, // the next window checks the rest
             ];
             for j in 0..6 {
                 let v = ex.q1[j].abs() * x.sqrt() / self.lim.joint_velocity[j];
@@ -1167,6 +1176,9 @@ impl<'k> Planner<'k> {
     }
 
     /// The knot at filtered state `st` and its worst limit ratio (> 1: over a limit).
+    // Inlined into the knot pass: returned through a call, the 300-byte result was copied
+    // once more per knot (1 % of la_peinture's instructions).
+    #[inline(always)]
     fn knot(&self, t: f64, st: State) -> Result<(Knot, Joints, Vec3, f64), PlanError> {
         let seg = self.segment_at(st.s);
         let jet = seg.eval(st.s);

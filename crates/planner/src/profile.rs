@@ -17,7 +17,6 @@
 //! small and the filtered s keeps ~1e-12 mm precision on long programs.
 
 use std::cell::Cell;
-use std::collections::VecDeque;
 
 /// One piece of s_r: s = s0 + v0·τ + a·τ²/2 for τ ∈ [0, dt).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,7 +33,9 @@ pub(crate) struct Piece {
 /// The raw profile history and the filter.
 #[derive(Debug)]
 pub(crate) struct Raw {
-    pub pieces: VecDeque<Piece>,
+    /// A `Vec`, not a `VecDeque`: `find` indexes it several times per knot, and the deque's
+    /// wrapped indexing was half the cost of a lookup; `trim` drops the front once per window.
+    pub pieces: Vec<Piece>,
     /// Filter window T (s).
     pub window: f64,
     t_b: f64,
@@ -59,7 +60,7 @@ pub(crate) struct State {
 impl Raw {
     pub fn new(window: f64) -> Raw {
         Raw {
-            pieces: VecDeque::new(),
+            pieces: Vec::new(),
             window,
             t_b: 0.0,
             s_b: 0.0,
@@ -74,7 +75,7 @@ impl Raw {
         if dt.is_nan() || dt <= 0.0 {
             return;
         }
-        let i0 = match self.pieces.back() {
+        let i0 = match self.pieces.last() {
             Some(p) => p.i0 + self.integral_in(p, p.dt),
             None => (self.s_end - self.s_b) * (self.t_end - self.t_b),
         };
@@ -88,7 +89,7 @@ impl Raw {
         };
         self.t_end += dt;
         self.s_end = p.s0 + v0 * dt + 0.5 * a * dt * dt;
-        self.pieces.push_back(p);
+        self.pieces.push(p);
     }
 
     /// ∫_0^τ (s_r − s_b) over piece `p`.
@@ -172,10 +173,10 @@ impl Raw {
 
     /// Drops pieces ending before `t` and moves the base to the first kept piece.
     pub fn trim(&mut self, t: f64) {
-        while self.pieces.len() > 1 && self.pieces[0].t0 + self.pieces[0].dt < t {
-            self.pieces.pop_front();
-        }
-        let Some(first) = self.pieces.front().copied() else {
+        let done = self.pieces.partition_point(|p| p.t0 + p.dt < t);
+        self.pieces
+            .drain(..done.min(self.pieces.len().saturating_sub(1)));
+        let Some(first) = self.pieces.first().copied() else {
             return;
         };
         // I_new(τ) = I_old(τ) − I_old(t_b′) − (s_b′ − s_b)·(τ − t_b′).

@@ -18,7 +18,7 @@
 //! dips held, each repair, the baseline on the bound's rows) and for the next window's
 //! overlap (`Topp::advance`); a re-solve after a local change redoes the passes only as far
 //! as they change, bit-identical to a full solve.
-//! Tests: `tests/topp.rs` and below.
+//! Tests: below, and the plans of `tests/plan.rs` and `tests/programs.rs`.
 //!
 //! The start x_0 is the committed motion's and is never clamped into K_0: a streaming window
 //! can put soft caps (a dip hold, a repair) behind its start, and a clamp would be a step of
@@ -140,7 +140,13 @@ fn interval(
         }
         let cap = &mut xcap[usize::from(k >= CART)];
         let mut row = |al: f64, be: f64, ga: f64| {
-            if al.abs() > 1e-300 {
+            // A row with |α| ≤ 10⁻¹² (an axis the path crosses at right angles on an arc:
+            // α = p′ₓ/A ≈ 10⁻²⁰) is its x cap: as u ∈ m·x ± w its bounds near the cap were the
+            // difference of two numbers of 10²¹, whose rounding (±10⁵) decided whether the
+            // profile could accelerate there (an ulp in w changed the bound T*₂ of a corpus
+            // window by 3·10⁻⁴). As a cap, its α·u is ≤ 10⁻⁷ of its limit for any u the other
+            // rows allow. The threshold does not depend on γ: `rebuild` keeps the row count.
+            if al.abs() > 1e-12 {
                 let r = Row {
                     m: -be / al,
                     w: ga / al.abs(),
@@ -330,8 +336,11 @@ pub(crate) struct Topp {
 }
 
 impl Topp {
-    /// Plans x over `grid` from x_0 = `x0` to a stop at the last point.
-    pub fn solve(&mut self, grid: &[GridPoint], variant: Variant, x0: f64) {
+    /// Plans x over `grid` from x_0 = `x0` to a stop at the last point; the forward pass
+    /// stops at point `end` (x and u past it are left as they were: the bound and the
+    /// baseline need only a window's committed part, and their forward passes over the rest
+    /// were a tenth of their cost).
+    pub fn solve(&mut self, grid: &[GridPoint], variant: Variant, x0: f64, end: usize) {
         let n = grid.len();
         let (_, c) = variant.rows();
         let carried = std::mem::take(&mut self.carried).min(n.saturating_sub(1));
@@ -370,20 +379,83 @@ impl Topp {
         self.u.clear();
         self.u.resize(n.saturating_sub(1), 0.0);
         self.last = None;
-        self.passes(grid, variant, x0, 0..n);
+        self.passes(grid, variant, x0, 0..n, end);
+    }
+
+    /// `solve` under `variant` (whose rows have limit 1: `Bound`, `Cartesian`) with the rows of
+    /// `main`, the last solve on the same grid: a row |α·u + β·x| ≤ c becomes u ∈ m·x ± w with
+    /// w = c/|α|, so dividing w by c gives the row of limit 1 (and the same rows merge, as
+    /// merging compares slopes only). Intervals whose two ends have different limits are
+    /// built again. Building the rows was a quarter of the bound's and baseline's cost; the
+    /// rescaled rows differ from freshly built ones by an ulp.
+    pub fn solve_with_rows_of(
+        &mut self,
+        main: &Topp,
+        grid: &[GridPoint],
+        variant: Variant,
+        x0: f64,
+        end: usize,
+    ) {
+        let n = grid.len();
+        debug_assert_eq!(main.span.len(), n.saturating_sub(1));
+        debug_assert_eq!(variant.rows().1, 1.0);
+        self.carried = 0;
+        self.rows.clear();
+        self.span.clear();
+        for (i, sp) in main.span.iter().enumerate() {
+            let a = self.rows.len();
+            let (p, q) = (&grid[i], &grid[i + 1]);
+            let delta = q.s - p.s;
+            let (cart, xcap_joint, xcap_cart) = if delta <= 0.0 {
+                (a, f64::INFINITY, f64::INFINITY)
+            } else if sp.cp == sp.cq && sp.cp > 0.0 {
+                let k = 1.0 / sp.cp;
+                let rows = &main.rows[sp.a as usize..sp.b as usize];
+                self.rows
+                    .extend(rows.iter().map(|r| Row { m: r.m, w: r.w * k }));
+                (
+                    a + (sp.cart - sp.a) as usize,
+                    sp.xcap_joint * k,
+                    sp.xcap_cart * k,
+                )
+            } else {
+                interval(p, q, delta, 1.0, 1.0, &mut self.rows)
+            };
+            self.span.push(Span {
+                a: a as u32,
+                cart: cart as u32,
+                b: self.rows.len() as u32,
+                xcap_joint,
+                xcap_cart,
+                cp: 1.0,
+                cq: 1.0,
+            });
+        }
+        self.hi.clear();
+        self.hi.resize(n, 0.0);
+        self.seen.clear();
+        self.seen.resize(n.saturating_sub(1), Seen::NONE);
+        self.x.clear();
+        self.x.resize(n, 0.0);
+        self.u.clear();
+        self.u.resize(n.saturating_sub(1), 0.0);
+        self.last = None;
+        self.passes(grid, variant, x0, 0..n, end);
     }
 
     /// Plans x again on the grid of the last `solve`, where only the caps (`x_repair`,
     /// `x_erode`) and `a_scale` of the points in `dirty` changed (or the variant): the rows of
     /// the intervals whose row limits changed are rebuilt, the others reused, and the passes
     /// redo only what those points can change (the backward pass down to where K_i comes out
-    /// as before, the forward pass from there until x_i does). Bit-identical to `solve`.
+    /// as before, the forward pass from there until x_i does). Bit-identical to `solve` with
+    /// the same `end`.
     pub fn resolve(
         &mut self,
         grid: &[GridPoint],
         variant: Variant,
         x0: f64,
         dirty: std::ops::Range<usize>,
+        end: usize,
     ) {
         let n = grid.len();
         debug_assert_eq!(self.span.len(), n.saturating_sub(1));
@@ -397,7 +469,7 @@ impl Topp {
             variant,
             dirty.start.saturating_sub(1)..dirty.end.min(n.saturating_sub(1)),
         );
-        self.passes(grid, variant, x0, dirty);
+        self.passes(grid, variant, x0, dirty, end);
     }
 
     /// The next `solve` is on this grid without its first `k` points (a streaming window
@@ -442,13 +514,15 @@ impl Topp {
     }
 
     /// The backward and forward passes, for a change of the points in `dirty` since the last
-    /// passes (all of them after `solve` or a change of variant).
+    /// passes (all of them after `solve` or a change of variant); the forward pass up to
+    /// point `end`.
     fn passes(
         &mut self,
         grid: &[GridPoint],
         variant: Variant,
         x0: f64,
         dirty: std::ops::Range<usize>,
+        end: usize,
     ) {
         let n = grid.len();
         if n == 0 {
@@ -504,7 +578,7 @@ impl Topp {
         // a new window's dip hold or repair put behind it) decelerates back into the
         // controllable sets as hard as the acceleration rows allow, below.
         self.x[0] = if grid[0].stop { 0.0 } else { x0.max(0.0) };
-        for i in f0..n - 1 {
+        for i in f0..(n - 1).min(end) {
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
             let xi = self.x[i];
@@ -653,7 +727,7 @@ mod tests {
         for variant in [Variant::Bound, Variant::Cartesian] {
             let g = line(1000, 100.0, 50.0, 1000.0);
             let mut t = Topp::default();
-            t.solve(&g, variant, 0.0);
+            t.solve(&g, variant, 0.0, usize::MAX);
             let dur = t.duration(&g, g.len());
             let want = 100.0 / 50.0 + 50.0 / 1000.0;
             // The discrete optimum can only be slower, by at most the one interval where the
@@ -686,7 +760,7 @@ mod tests {
             assert_eq!(bits(&a.hi), bits(&b.hi));
         };
         let mut t = Topp::default();
-        t.solve(&g, variant, 100.0);
+        t.solve(&g, variant, 100.0, usize::MAX);
         for (lo, hi, cap, scale) in [
             (100, 140, 900.0, 1.0),
             (20, 25, 10.0, 0.8),
@@ -698,9 +772,9 @@ mod tests {
                 p.x_erode = p.x_erode.min(cap);
                 p.a_scale *= scale;
             }
-            t.resolve(&g, variant, 100.0, lo..hi);
+            t.resolve(&g, variant, 100.0, lo..hi, usize::MAX);
             let mut fresh = Topp::default();
-            fresh.solve(&g, variant, 100.0);
+            fresh.solve(&g, variant, 100.0, usize::MAX);
             same(&t, &fresh);
         }
         // The next window: the first 250 points committed, 100 appended.
@@ -711,17 +785,86 @@ mod tests {
             s: p.s + 60.0,
             ..*p
         }));
-        t.solve(&next, variant, 50.0);
+        t.solve(&next, variant, 50.0, usize::MAX);
         let mut fresh = Topp::default();
-        fresh.solve(&next, variant, 50.0);
+        fresh.solve(&next, variant, 50.0, usize::MAX);
         same(&t, &fresh);
+    }
+
+    /// The bound solved on the envelope's rows rescaled to limit 1 (`solve_with_rows_of`, as
+    /// `Planner::figures` does) equals the bound solved on its own rows to rounding, also
+    /// where `a_scale` differs between an interval's ends (rebuilt) and with the forward pass
+    /// stopped early (`end`).
+    #[test]
+    fn bound_on_the_envelope_rows_equals_a_fresh_bound() {
+        let mut g = line(600, 60.0, 80.0, 2000.0);
+        for (i, p) in g.iter_mut().enumerate() {
+            let f = i as f64;
+            p.b[CART + 1] = 1e-6 * (0.05 * f).sin();
+            p.a[CART + 2] = 1e-4 * (0.03 * f).cos();
+            p.a[1] = 2e-4 * (0.01 * f).sin();
+            p.b[1] = 3e-6 * (0.02 * f).cos();
+            p.stop = i == 0 || i == 600 || i == 300;
+            if (200..260).contains(&i) {
+                p.a_scale = if i % 2 == 0 { 0.8 } else { 0.5 };
+            }
+        }
+        let mut main = Topp::default();
+        main.solve(
+            &g,
+            Variant::Envelope { v: 0.999, a: 0.995 },
+            100.0,
+            usize::MAX,
+        );
+        for (variant, end) in [
+            (Variant::Bound, 600),
+            (Variant::Bound, 420),
+            (Variant::Cartesian, 600),
+        ] {
+            let mut shared = Topp::default();
+            shared.solve_with_rows_of(&main, &g, variant, 100.0, end);
+            let mut fresh = Topp::default();
+            fresh.solve(&g, variant, 100.0, usize::MAX);
+            for i in 0..=end {
+                let (a, b) = (shared.x[i], fresh.x[i]);
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.max(1.0),
+                    "{variant:?} x[{i}] {a} vs {b}"
+                );
+            }
+            let (a, b) = (shared.duration(&g, end), fresh.duration(&g, end));
+            assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+        }
+    }
+
+    /// A row whose α is a rounding residue (an axis crossed at right angles on an arc) acts
+    /// as its x cap: the solution does not depend on the residue's value or sign.
+    #[test]
+    fn a_row_with_a_vanishing_alpha_is_a_cap() {
+        let solve = |alpha: f64| {
+            let mut g = line(200, 20.0, 200.0, 3000.0);
+            for p in &mut g[90..110] {
+                p.a[CART + 1] = alpha;
+                p.b[CART + 1] = 1.0 / 15_000.0; // ṡ² ≤ 15 000, as A/κ of an arc
+            }
+            let mut t = Topp::default();
+            t.solve(&g, Variant::Bound, 0.0, usize::MAX);
+            t.x
+        };
+        let exact = solve(0.0);
+        for alpha in [1e-20, -3e-18, 7e-15] {
+            for (i, (a, b)) in solve(alpha).iter().zip(&exact).enumerate() {
+                // (The row at the interval's far end, α + 2Δβ, moves by the residue itself.)
+                assert!((a - b).abs() <= 1e-9 * b, "α = {alpha}: x[{i}] {a} vs {b}");
+            }
+        }
     }
 
     #[test]
     fn triangle_when_too_short_to_cruise() {
         let g = line(400, 1.0, 50.0, 1000.0);
         let mut t = Topp::default();
-        t.solve(&g, Variant::Bound, 0.0);
+        t.solve(&g, Variant::Bound, 0.0, usize::MAX);
         // Accelerate over half, decelerate over half: T = 2·√(L/A).
         let want = 2.0 * (1.0f64 / 1000.0).sqrt();
         assert!((t.duration(&g, g.len()) - want).abs() < 1e-9);
@@ -735,7 +878,7 @@ mod tests {
             p.b[CART + 1] = 0.01 / 1000.0;
         }
         let mut t = Topp::default();
-        t.solve(&g, Variant::Bound, 0.0);
+        t.solve(&g, Variant::Bound, 0.0, usize::MAX);
         let peak = t.x.iter().cloned().fold(0.0, f64::max);
         assert!(peak <= 1000.0 / 0.01 * (1.0 + 1e-12));
         assert!(peak >= 0.999 * (1000.0 / 0.01f64).min(2.0 * 1000.0 * 5.0));
