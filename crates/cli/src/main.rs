@@ -12,6 +12,8 @@ mod cmd;
 mod machine_arg;
 mod plot;
 mod program_arg;
+#[cfg(test)]
+mod scratch;
 
 #[derive(Parser)]
 #[command(

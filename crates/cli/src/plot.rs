@@ -496,10 +496,8 @@ mod tests {
     use super::*;
     use kinematics::Joints;
 
-    fn tmp(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("hexaglide-plot-unit-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        dir.join(name)
+    fn tmp(name: &str) -> crate::scratch::Scratch {
+        crate::scratch::Scratch::new(name)
     }
 
     /// A quarter second of a circle of radius 10 mm with a small executed deviation.

@@ -1,12 +1,12 @@
 //! `hexaglide canon` as a user runs it: the `rs274 -g` transcript on stdout, and an error at
 //! its line and column with exit status 2.
 
+mod common;
+
 use std::process::{Command, Output};
 
 fn canon(name: &str, text: &str) -> Output {
-    let dir = std::env::temp_dir().join(format!("hexaglide-canon-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
+    let path = common::Scratch::new(name);
     std::fs::write(&path, text).unwrap();
     Command::new(env!("CARGO_BIN_EXE_hexaglide"))
         .arg("canon")

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{hexaglide, root};
+use common::{Scratch, hexaglide, root};
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -12,9 +12,9 @@ use std::process::Output;
 use controller::convert::{self, Axes, Options};
 use controller::program::{self, DEFAULT_TOOL_TABLE};
 
-/// A scratch file unique to this test process and `tag`.
-fn scratch(tag: &str, text: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!("hexaglide-convert-{}-{tag}", std::process::id()));
+/// A scratch program `tag` holding `text`, removed when dropped.
+fn scratch(tag: &str, text: &str) -> Scratch {
+    let p = Scratch::new(tag);
     std::fs::write(&p, text).unwrap();
     p
 }
@@ -41,9 +41,8 @@ fn convert_file(
     tol: f64,
     extra: &[&str],
 ) -> (String, convert::Verification, Output) {
-    let out = std::env::temp_dir().join(format!(
-        "hexaglide-convert-{}-{}.out.ngc",
-        std::process::id(),
+    let out = Scratch::new(&format!(
+        "{}.out.ngc",
         program.file_name().unwrap().to_string_lossy()
     ));
     let tol_s = tol.to_string();

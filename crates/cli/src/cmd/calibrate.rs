@@ -514,10 +514,8 @@ mod tests {
         run(t.args).expect("runs")
     }
 
-    fn tmp(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("hexaglide-calibrate-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        dir.join(name)
+    fn tmp(name: &str) -> crate::scratch::Scratch {
+        crate::scratch::Scratch::new(name)
     }
 
     /// simulate → fit -o → the calibrated machine file loads and is closer to the truth.
@@ -529,7 +527,7 @@ mod tests {
             tmp("truth.toml"),
             tmp("calibrated.toml"),
         );
-        let s = |p: &PathBuf| p.display().to_string();
+        let s = |p: &crate::scratch::Scratch| p.display().to_string();
         let code = run_args(&[
             "simulate",
             "--perturb",

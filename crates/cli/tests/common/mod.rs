@@ -4,6 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+#[path = "../../src/scratch.rs"]
+mod scratch;
+pub use scratch::Scratch;
+
 /// The workspace root.
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -21,11 +25,9 @@ pub fn hexaglide(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-/// A path in this test process's scratch folder.
-pub fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hexaglide-test-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+/// A path named `name` in a scratch folder removed when the result is dropped.
+pub fn tmp(name: &str) -> Scratch {
+    Scratch::new(name)
 }
 
 /// A number in a JSON report (panics naming the key).
