@@ -3,9 +3,9 @@
 //! only planning is timed: the default machine, moves in, knots out, as the controller runs
 //! it (`Config::figures` off) and as `hexaglide plan` runs it (the bound and the derated
 //! baseline on). Before criterion's runs, one instrumented pass per program prints the µs per
-//! block (mean and p99, each `Planner::push` timed alone) and the real-time factor (program
-//! seconds per planning second, one core). Without the corpus it prints a notice and
-//! measures nothing. `cargo bench -p controller --bench corpus_plan`.
+//! block (mean and p99, each `Planner::push` timed alone), and five more per configuration the
+//! real-time factor (program seconds per median planning second, one core). Without the corpus
+//! it prints a notice and measures nothing. `cargo bench -p controller --bench corpus_plan`.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -18,6 +18,9 @@ use gcode::Interpreter;
 use kinematics::{Pose, Tool};
 use machine::Machine;
 use planner::{Config, Limits, Planner};
+
+/// Timed passes per program and configuration for the real-time factors (their median).
+const PASSES: usize = 5;
 
 /// The corpus programs benchmarked (the largest CAM programs that fit the workspace).
 const PROGRAMS: &[&str] = &[
@@ -131,9 +134,21 @@ fn benches(c: &mut Criterion) {
     for p in &programs {
         let mut pushes = Vec::with_capacity(p.blocks + 1);
         let duration = plan(&m, &p.steps, &lim, &controller, |t| pushes.push(t));
-        let planning: f64 = pushes.iter().sum();
-        let mut planning_fig = 0.0;
-        plan(&m, &p.steps, &lim, &with_figures, |t| planning_fig += t);
+        // The real-time factors from the median of PASSES planning times each (this machine is
+        // shared: one pass varied by ±8 % between runs).
+        let median = |cfg: &Config| {
+            let mut times: Vec<f64> = (0..PASSES)
+                .map(|_| {
+                    let mut total = 0.0;
+                    plan(&m, &p.steps, &lim, cfg, |t| total += t);
+                    total
+                })
+                .collect();
+            times.sort_by(f64::total_cmp);
+            times[PASSES / 2]
+        };
+        let planning = median(&controller);
+        let planning_fig = median(&with_figures);
         pushes.sort_by(f64::total_cmp);
         let p99 = pushes[(pushes.len() * 99 / 100).min(pushes.len() - 1)];
         println!(
@@ -141,7 +156,7 @@ fn benches(c: &mut Criterion) {
             p.name,
             p.blocks,
             duration,
-            planning / p.blocks as f64 * 1e6,
+            pushes.iter().sum::<f64>() / p.blocks as f64 * 1e6,
             p99 * 1e6,
             duration / planning,
             duration / planning_fig
