@@ -1033,19 +1033,28 @@ impl<'k> Planner<'k> {
     /// The bound T*₂ and the Cartesian-only plan over the committed part [0, kc] of the window.
     fn figures(&mut self, kc: usize, n: usize, dwell: f64) {
         let w0 = self.w0;
+        let same_start = self.x0_bound.to_bits() == self.x0_cart.to_bits();
         self.aux.solve_with_rows_of(
             &self.topp,
             &self.grid[w0..],
             Variant::Bound,
             self.x0_bound,
-            kc,
+            n,
         );
-        self.stats.bound_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
+        let bound = self.aux.duration(&self.grid[w0..], kc);
+        self.stats.bound_s += bound + dwell;
         self.x0_bound = self.aux.x[kc];
-        // Same grid: the bound's rows with c = 1 hold the Cartesian ones.
-        self.aux
-            .resolve(&self.grid[w0..], Variant::Cartesian, self.x0_cart, 0..n, kc);
-        self.stats.cartesian_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
+        // Where no joint limit comes near binding (most programs away from the workspace's
+        // edge), the Cartesian-only plan is the bound's (`Topp::joints_slack`); solving it
+        // again was half of these figures' cost.
+        if same_start && self.aux.joints_slack(&self.grid[w0..], 1e-6) {
+            self.stats.cartesian_s += bound + dwell;
+        } else {
+            // Same grid: the bound's rows with c = 1 hold the Cartesian ones.
+            self.aux
+                .resolve(&self.grid[w0..], Variant::Cartesian, self.x0_cart, 0..n, kc);
+            self.stats.cartesian_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
+        }
         self.x0_cart = self.aux.x[kc];
         for i in 0..=kc {
             let ex = &self.extra[w0 + i];

@@ -443,6 +443,34 @@ impl Topp {
         self.passes(grid, variant, x0, 0..n, end);
     }
 
+    /// Whether the last solution, under `Variant::Bound` from a start inside K_0, leaves every
+    /// joint row and cap at least `margin` below its limit on every interval. Then it is also
+    /// the Cartesian-only solution from the same start: that one is ≥ it everywhere, and if it
+    /// were above it somewhere, a small step from this solution towards it would satisfy the
+    /// slack joint limits too (the constraints are linear in (x, u) on each interval) and be
+    /// faster than the time-optimal profile under all limits.
+    pub fn joints_slack(&self, grid: &[GridPoint], margin: f64) -> bool {
+        let lim = 1.0 - margin;
+        let n = self.x.len();
+        if n == 0 || self.x[0] > self.hi[0] || self.last != Some(Variant::Bound) {
+            return false;
+        }
+        for i in 0..n - 1 {
+            let (p, q) = (&grid[i], &grid[i + 1]);
+            let (x0, x1, u) = (self.x[i], self.x[i + 1], self.u[i]);
+            if x0 > lim * p.x_joint || x0 > lim * self.span[i].xcap_joint {
+                return false;
+            }
+            for k in 0..CART {
+                if (p.a[k] * u + p.b[k] * x0).abs() > lim || (q.a[k] * u + q.b[k] * x1).abs() > lim
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
     /// Plans x again on the grid of the last `solve`, where only the caps (`x_repair`,
     /// `x_erode`) and `a_scale` of the points in `dirty` changed (or the variant): the rows of
     /// the intervals whose row limits changed are rebuilt, the others reused, and the passes
@@ -857,6 +885,29 @@ mod tests {
                 // (The row at the interval's far end, α + 2Δβ, moves by the residue itself.)
                 assert!((a - b).abs() <= 1e-9 * b, "α = {alpha}: x[{i}] {a} vs {b}");
             }
+        }
+    }
+
+    /// `joints_slack` says true exactly when the Cartesian-only solution is the bound's: with a
+    /// joint acceleration row at half the Cartesian one's reach it is slack; at twice, binding.
+    #[test]
+    fn joints_slack_only_where_the_cartesian_plan_is_the_bound() {
+        for (joint_acc, slack) in [(4000.0, true), (1000.0, false)] {
+            let mut g = line(500, 50.0, 60.0, 2000.0);
+            for p in &mut g {
+                p.a[2] = 1.0 / joint_acc;
+            }
+            let mut t = Topp::default();
+            t.solve(&g, Variant::Bound, 0.0, usize::MAX);
+            let (bound, x_bound) = (t.duration(&g, g.len()), t.x.clone());
+            assert_eq!(t.joints_slack(&g, 1e-6), slack, "joint limit {joint_acc}");
+            let mut c = Topp::default();
+            c.solve(&g, Variant::Cartesian, 0.0, usize::MAX);
+            let same = x_bound
+                .iter()
+                .zip(&c.x)
+                .all(|(a, b)| (a - b).abs() <= 1e-9 * b.max(1.0));
+            assert_eq!(same, slack, "bound {bound} vs {}", c.duration(&g, g.len()));
         }
     }
 
