@@ -23,12 +23,16 @@
 //! built once per window for all its solves (`topp.rs`), path derivatives by angular velocity
 //! (`kinematics`), reciprocal limits, hinted lookups, an in-place previous-knot state at the
 //! knots and repair rounds that resume where the envelope changed, `throughput 5000` takes
-//! 0.62 G instructions (0.75 G before the row reuse and resumed repairs, 2.24 G before the
-//! fit; `throughput 100000`: dense CAM ≈ 2640× real time on one core with the bound and
-//! baseline, 2800× without, long lines ≈ 3790× and 4150×). On large corpus programs
-//! (`controller/benches/corpus_plan.rs`): 1 970–4 800× with the bound and baseline,
-//! 2 200–4 800× without, the slowest a laser raster whose micro-blends at row reversals
-//! still need 292 repaired windows.
+//! 0.57 G instructions (0.62 G before the bound and baseline shared the envelope's rows,
+//! 0.75 G before the row reuse and resumed repairs, 2.24 G before the fit; `throughput
+//! 100000`: dense CAM ≈ 2 480× real time on one core with the bound and baseline, 2 590×
+//! without, long lines ≈ 3 760× and 4 070×). The bound and baseline: the bound is solved on
+//! the envelope's rows rescaled to limit 1, its forward pass only as far as the window is
+//! committed, and the Cartesian-only plan is solved only where a joint limit comes near
+//! binding (`Topp::joints_slack`). On large corpus programs
+//! (`controller/benches/corpus_plan.rs`, medians of five): 2 030–4 660× with the bound and
+//! baseline, 2 210–4 720× without, the slowest a laser raster whose micro-blends at row
+//! reversals still need 292 repaired windows.
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;

@@ -370,16 +370,7 @@ impl Topp {
                 cq,
             });
         }
-        self.hi.clear();
-        self.hi.resize(n, 0.0);
-        self.seen.clear();
-        self.seen.resize(n.saturating_sub(1), Seen::NONE);
-        self.x.clear();
-        self.x.resize(n, 0.0);
-        self.u.clear();
-        self.u.resize(n.saturating_sub(1), 0.0);
-        self.last = None;
-        self.passes(grid, variant, x0, 0..n, end);
+        self.fresh_passes(grid, variant, x0, end);
     }
 
     /// `solve` under `variant` (whose rows have limit 1: `Bound`, `Cartesian`) with the rows of
@@ -431,6 +422,12 @@ impl Topp {
                 cq: 1.0,
             });
         }
+        self.fresh_passes(grid, variant, x0, end);
+    }
+
+    /// Both passes from scratch on the rows just built.
+    fn fresh_passes(&mut self, grid: &[GridPoint], variant: Variant, x0: f64, end: usize) {
+        let n = grid.len();
         self.hi.clear();
         self.hi.resize(n, 0.0);
         self.seen.clear();
@@ -768,17 +765,25 @@ mod tests {
         }
     }
 
-    /// A re-solve after local cap and `a_scale` changes (and after `advance`) equals a fresh
-    /// solve bit for bit: the planner relies on it to keep its output unchanged.
-    #[test]
-    fn resolve_equals_a_fresh_solve() {
+    /// 60 mm whose Cartesian rows vary along it, with stops at both ends and in the middle.
+    fn wavy() -> Vec<GridPoint> {
         let mut g = line(600, 60.0, 80.0, 2000.0);
         for (i, p) in g.iter_mut().enumerate() {
             let f = i as f64;
             p.b[CART + 1] = 1e-6 * (0.05 * f).sin();
             p.a[CART + 2] = 1e-4 * (0.03 * f).cos();
-            p.x_jerk = 5000.0 + 3000.0 * (0.02 * f).sin();
             p.stop = i == 0 || i == 600 || i == 300;
+        }
+        g
+    }
+
+    /// A re-solve after local cap and `a_scale` changes (and after `advance`) equals a fresh
+    /// solve bit for bit: the planner relies on it to keep its output unchanged.
+    #[test]
+    fn resolve_equals_a_fresh_solve() {
+        let mut g = wavy();
+        for (i, p) in g.iter_mut().enumerate() {
+            p.x_jerk = 5000.0 + 3000.0 * (0.02 * i as f64).sin();
         }
         let variant = Variant::Envelope { v: 0.999, a: 0.995 };
         let same = |a: &Topp, b: &Topp| {
@@ -825,14 +830,11 @@ mod tests {
     /// stopped early (`end`).
     #[test]
     fn bound_on_the_envelope_rows_equals_a_fresh_bound() {
-        let mut g = line(600, 60.0, 80.0, 2000.0);
+        let mut g = wavy();
         for (i, p) in g.iter_mut().enumerate() {
             let f = i as f64;
-            p.b[CART + 1] = 1e-6 * (0.05 * f).sin();
-            p.a[CART + 2] = 1e-4 * (0.03 * f).cos();
             p.a[1] = 2e-4 * (0.01 * f).sin();
             p.b[1] = 3e-6 * (0.02 * f).cos();
-            p.stop = i == 0 || i == 600 || i == 300;
             if (200..260).contains(&i) {
                 p.a_scale = if i % 2 == 0 { 0.8 } else { 0.5 };
             }
