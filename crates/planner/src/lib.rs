@@ -35,7 +35,7 @@
 //!    (`planner.rs`). Cost: about T per stop or sharp corner over the bound (notes-planning.md §6).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
-//!    window, not on the program (7.3 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
+//!    window, not on the program (6.9 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
 //! 5. **Output** (`output.rs`): knots every `knot_period` with exact IK position and velocity of
 //!    every joint (q′ and q″ at a knot are the Hermite interpolation, in s, of the exact values
 //!    at the grid points around it wherever the path between them is C²; across stops,

@@ -228,8 +228,9 @@ struct Bad {
 }
 
 /// Knots between two saved states of a window's knot pass: a repair round resumes from the
-/// last one before its first changed raw piece instead of from the window's start.
-const CHECKPOINT_KNOTS: u64 = 256;
+/// last one before its first changed raw piece instead of from the window's start (la_peinture's
+/// first 30 k lines, instructions: 256 → 64 −1.2 %; 32 and 16 cost more in saved states).
+const CHECKPOINT_KNOTS: u64 = 64;
 
 /// The knot pass's state before the knot `knot` (what a repair round resumes from: the knots
 /// before it depend only on raw pieces the round did not change, so they would come out
