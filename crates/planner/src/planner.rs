@@ -227,6 +227,21 @@ struct Bad {
     jerk: bool,
 }
 
+/// The points of `win[..n]` a repair lowers for a stretch [lo, hi] of path: those inside it and
+/// the nearest one outside on either side (never the window's start, the committed state).
+/// The stretch used to be widened by `grid_step` (1 mm) on each side instead, which at a
+/// crawl is seconds of motion: a program of 0.3 mm/s notes (song.gcode) ran 2.2× its
+/// envelope for one repair, enclosure.nc 18 % over it.
+fn around(win: &[GridPoint], n: usize, lo: f64, hi: f64) -> std::ops::Range<usize> {
+    let n = n.min(win.len());
+    let first = win[..n]
+        .partition_point(|p| p.s < lo)
+        .saturating_sub(1)
+        .max(1);
+    let last = win[..n].partition_point(|p| p.s <= hi) + 1;
+    first..last.min(n).max(first)
+}
+
 /// Knots between two saved states of a window's knot pass: a repair round resumes from the
 /// last one before its first changed raw piece instead of from the window's start (la_peinture's
 /// first 30 k lines, instructions: 256 → 64 −1.2 %; 32 and 16 cost more in saved states).
@@ -966,12 +981,9 @@ impl<'k> Planner<'k> {
                     // A speed cap the filter overshot: hold the raw profile at that cap for T
                     // around the point, like `erode`.
                     Some((s, x)) => {
-                        let r = 0.7 * x.sqrt() * w + self.cfg.grid_step;
-                        let i0 = win.partition_point(|p| p.s < s - r).max(1);
-                        for (i, p) in win.iter_mut().enumerate().take(n).skip(i0) {
-                            if p.s > s + r {
-                                break;
-                            }
+                        let r = 0.7 * x.sqrt() * w;
+                        for i in around(win, n, s - r, s + r) {
+                            let p = &mut win[i];
                             dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                             p.x_repair = p.x_repair.min(x).max(floor(p));
                             if b.jerk {
@@ -981,17 +993,12 @@ impl<'k> Planner<'k> {
                     }
                     // Anything else: lower the raw profile the filter averaged into this knot.
                     None => {
-                        let lo = self.raw.raw_s(b.t - w) - self.cfg.grid_step;
-                        let hi = self.raw.raw_s(b.t) + self.cfg.grid_step;
+                        let (lo, hi) = (self.raw.raw_s(b.t - w), self.raw.raw_s(b.t));
                         let f = (0.9 / b.ratio).clamp(0.25, 0.85);
-                        let i0 = win.partition_point(|p| p.s < lo).max(1);
-                        let lowered = win.iter_mut().zip(&self.topp.x).enumerate();
-                        for (i, (p, &x)) in lowered.take(n).skip(i0) {
-                            if p.s > hi {
-                                break;
-                            }
+                        for i in around(win, n, lo, hi) {
+                            let p = &mut win[i];
                             dirty = dirty.start.min(i)..dirty.end.max(i + 1);
-                            p.x_repair = p.x_repair.min(x * f).max(floor(p));
+                            p.x_repair = p.x_repair.min(self.topp.x[i] * f).max(floor(p));
                         }
                     }
                 }

@@ -434,7 +434,9 @@ fn arcs_and_lines_blend_without_stopping() {
 /// curvature flips by 1/mm at every join, which a quintic blend ramps within `G64 P`.
 /// Unblended (`G64 P0`) the planner caps the speed at each step instead. The flip of the
 /// centripetal acceleration (±1 250 mm/s² at 50 mm/s) within a ramp of 2 mm holds the
-/// speed near 30 mm/s under the jerk limit, which the jerk-free bound ignores (0.59).
+/// speed near 30 mm/s under the jerk limit, which the jerk-free bound ignores (0.59). The
+/// blend beats the capped steps by 23 % (2.88 s against 3.58 s; 3.75 s before repairs were
+/// confined to the stretch they fix).
 #[test]
 fn serpentine_of_tangent_arcs() {
     let program = |tol: f64| {
@@ -468,7 +470,7 @@ fn serpentine_of_tangent_arcs() {
     let (raw, rep_raw) = run(&program(0.0));
     assert_clean("serpentine G64 P0", &raw, &rep_raw, 1e-4);
     assert!(
-        plan.stats.efficiency() >= 0.55 && plan.stats.duration_s < 0.8 * raw.stats.duration_s,
+        plan.stats.efficiency() >= 0.55 && plan.stats.duration_s < 0.85 * raw.stats.duration_s,
         "{} / unblended {} s",
         figures("serpentine", &plan, &rep),
         raw.stats.duration_s
@@ -519,5 +521,37 @@ fn micro_moves_between_arcs_are_cut_out_by_the_blend() {
         "{} mm/s at the micro move: {}",
         slowest,
         figures("micro move", &plan, &rep)
+    );
+}
+
+/// A "song" (tinyg's song.gcode): collinear Z moves of 0.002–0.35 mm, each at its own feed
+/// of 10–26 mm/min, the machine's motion as the notes. The filter lifts the shorter notes
+/// over their feed by a few 10⁻³ and the repair lowers the profile it averaged there; widened
+/// by a fixed 1 mm each side, one repair slowed 7 s of motion at 0.3 mm/s (here efficiency
+/// 0.56, the corpus program 0.45 at 2.2× its envelope); confined to the stretch, 0.80 and 0.67.
+#[test]
+fn crawling_notes_repair_only_where_they_overshoot() {
+    let mut moves = Vec::new();
+    let (mut z, mut seed) = (Z, 12345u64);
+    for i in 0..150u32 {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let r = (seed >> 33) as f64 / (1u64 << 31) as f64; // [0, 1)
+        let len = [0.0017, 0.044, 0.078, 0.088, 0.35][(r * 5.0) as usize];
+        let feed = [9.8, 15.6, 17.5, 19.6, 23.3, 26.2][i as usize % 6];
+        z += len;
+        moves.push(g64(
+            g1(p(0.0, 0.0, z, 0.0, 0.0, 0.0), feed, i + 1),
+            0.01,
+            0.0,
+        ));
+    }
+    let (plan, rep) = run(&moves);
+    assert_clean("notes", &plan, &rep, 0.01);
+    assert!(
+        plan.stats.efficiency() >= 0.6,
+        "{}",
+        figures("notes", &plan, &rep)
     );
 }
