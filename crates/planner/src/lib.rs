@@ -31,8 +31,11 @@
 //!    average cannot overshoot it. The averaged profile is checked at every knot against every
 //!    limit (velocity, acceleration, finite-difference jerk; joints and TCP), where it crosses
 //!    grid points (speed caps and acceleration rows) and, for joint jerk, on the Hermite output
-//!    sampled at the servo period; the envelope is lowered where it fails
-//!    (`planner.rs`). Cost: about T per stop or sharp corner over the bound (notes-planning.md §6).
+//!    sampled at the servo period; the envelope is lowered where it fails, on the grid points
+//!    of the stretch the filter averaged and the nearest one beyond each end (`planner.rs`;
+//!    widened by a fixed 1 mm instead, the repairs cost 4 % of the corpus programs' time,
+//!    a third of one program crawling at 0.3 mm/s). Cost: about T per stop or sharp corner
+//!    over the bound (notes-planning.md §6).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
 //!    window, not on the program (6.9 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
@@ -49,7 +52,8 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - Arc joins are blended: on 52 corpus CAM programs Σbound/Σduration went 0.81 → 0.87
+//! - On 52 corpus CAM programs Σbound/Σduration is 0.90 (0.81 before arc blending, 0.87
+//!   before repairs were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
 //!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70; `birthday.nc` 0.62 → 0.87; `Alien.tap`,
 //!   arcs with 0.3 µm moves between them, 0.85 → 0.95). A corner or a curvature step within
 //!   0.01 mm still caps the speed under the jerk limit: a serpentine of tangent half-circles

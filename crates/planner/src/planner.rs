@@ -32,7 +32,7 @@
 //! binding (`Topp::joints_slack`). On large corpus programs
 //! (`controller/benches/corpus_plan.rs`, medians of five): 2 030–4 660× with the bound and
 //! baseline, 2 210–4 720× without, the slowest a laser raster whose micro-blends at row
-//! reversals still need 292 repaired windows.
+//! reversals still need 299 repaired windows.
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;
