@@ -30,9 +30,10 @@
 //! the envelope's rows rescaled to limit 1, its forward pass only as far as the window is
 //! committed, and the Cartesian-only plan is solved only where a joint limit comes near
 //! binding (`Topp::joints_slack`). On large corpus programs
-//! (`controller/benches/corpus_plan.rs`, medians of five): 2 030–4 660× with the bound and
-//! baseline, 2 210–4 720× without, the slowest a laser raster whose micro-blends at row
-//! reversals still need 299 repaired windows.
+//! (`controller/benches/corpus_plan.rs`, medians of five): 2 160–4 970× with the bound and
+//! baseline, 2 340–5 010× without, the slowest a laser raster whose micro-blends at row
+//! reversals still need 299 repaired windows (this shared machine moves such figures by
+//! ±10 % between runs).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;
