@@ -27,9 +27,9 @@
 //! 0.75 G before the row reuse and resumed repairs, 2.24 G before the fit; `throughput
 //! 100000`: dense CAM ≈ 2 480× real time on one core with the bound and baseline, 2 590×
 //! without, long lines ≈ 3 760× and 4 070×). The bound and baseline: the bound is solved on
-//! the envelope's rows rescaled to limit 1, its forward pass only as far as the window is
-//! committed, and the Cartesian-only plan is solved only where a joint limit comes near
-//! binding (`Topp::joints_slack`). On large corpus programs
+//! the envelope's rows rescaled to limit 1, and the Cartesian-only plan only where a joint
+//! limit comes near binding (`Topp::joints_slack`), its forward pass only as far as the
+//! window is committed. On large corpus programs
 //! (`controller/benches/corpus_plan.rs`, medians of five): 2 160–4 970× with the bound and
 //! baseline, 2 340–5 010× without, the slowest a laser raster whose micro-blends at row
 //! reversals still need 299 repaired windows (this shared machine moves such figures by
@@ -796,7 +796,7 @@ impl<'k> Planner<'k> {
         for g in &mut self.grid[w0..] {
             g.x_erode = f64::INFINITY;
         }
-        self.topp.solve(&self.grid[w0..], variant, self.x0, n);
+        self.topp.solve(&self.grid[w0..], variant, self.x0);
         let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
         let mut bad: Vec<Bad> = Vec::new();

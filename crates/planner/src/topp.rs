@@ -336,11 +336,8 @@ pub(crate) struct Topp {
 }
 
 impl Topp {
-    /// Plans x over `grid` from x_0 = `x0` to a stop at the last point; the forward pass
-    /// stops at point `end` (x and u past it are left as they were: the bound and the
-    /// baseline need only a window's committed part, and their forward passes over the rest
-    /// were a tenth of their cost).
-    pub fn solve(&mut self, grid: &[GridPoint], variant: Variant, x0: f64, end: usize) {
+    /// Plans x over `grid` from x_0 = `x0` to a stop at the last point.
+    pub fn solve(&mut self, grid: &[GridPoint], variant: Variant, x0: f64) {
         let n = grid.len();
         let (_, c) = variant.rows();
         let carried = std::mem::take(&mut self.carried).min(n.saturating_sub(1));
@@ -370,7 +367,7 @@ impl Topp {
                 cq,
             });
         }
-        self.fresh_passes(grid, variant, x0, end);
+        self.fresh_passes(grid, variant, x0, usize::MAX);
     }
 
     /// `solve` under `variant` (whose rows have limit 1: `Bound`, `Cartesian`) with the rows of
@@ -378,7 +375,8 @@ impl Topp {
     /// w = c/|α|, so dividing w by c gives the row of limit 1 (and the same rows merge, as
     /// merging compares slopes only). Intervals whose two ends have different limits are
     /// built again. Building the rows was a quarter of the bound's and baseline's cost; the
-    /// rescaled rows differ from freshly built ones by an ulp.
+    /// rescaled rows differ from freshly built ones by an ulp. The forward pass stops at
+    /// point `end`, as in `resolve`.
     pub fn solve_with_rows_of(
         &mut self,
         main: &Topp,
@@ -472,8 +470,9 @@ impl Topp {
     /// `x_erode`) and `a_scale` of the points in `dirty` changed (or the variant): the rows of
     /// the intervals whose row limits changed are rebuilt, the others reused, and the passes
     /// redo only what those points can change (the backward pass down to where K_i comes out
-    /// as before, the forward pass from there until x_i does). Bit-identical to `solve` with
-    /// the same `end`.
+    /// as before, the forward pass from there until x_i does) and the forward pass only up to
+    /// point `end` (x and u past it are left as they were: the Cartesian-only baseline needs
+    /// only a window's committed part). Bit-identical to `solve` up to `end`.
     pub fn resolve(
         &mut self,
         grid: &[GridPoint],
@@ -752,7 +751,7 @@ mod tests {
         for variant in [Variant::Bound, Variant::Cartesian] {
             let g = line(1000, 100.0, 50.0, 1000.0);
             let mut t = Topp::default();
-            t.solve(&g, variant, 0.0, usize::MAX);
+            t.solve(&g, variant, 0.0);
             let dur = t.duration(&g, g.len());
             let want = 100.0 / 50.0 + 50.0 / 1000.0;
             // The discrete optimum can only be slower, by at most the one interval where the
@@ -793,7 +792,7 @@ mod tests {
             assert_eq!(bits(&a.hi), bits(&b.hi));
         };
         let mut t = Topp::default();
-        t.solve(&g, variant, 100.0, usize::MAX);
+        t.solve(&g, variant, 100.0);
         for (lo, hi, cap, scale) in [
             (100, 140, 900.0, 1.0),
             (20, 25, 10.0, 0.8),
@@ -807,7 +806,7 @@ mod tests {
             }
             t.resolve(&g, variant, 100.0, lo..hi, usize::MAX);
             let mut fresh = Topp::default();
-            fresh.solve(&g, variant, 100.0, usize::MAX);
+            fresh.solve(&g, variant, 100.0);
             same(&t, &fresh);
         }
         // The next window: the first 250 points committed, 100 appended.
@@ -818,9 +817,9 @@ mod tests {
             s: p.s + 60.0,
             ..*p
         }));
-        t.solve(&next, variant, 50.0, usize::MAX);
+        t.solve(&next, variant, 50.0);
         let mut fresh = Topp::default();
-        fresh.solve(&next, variant, 50.0, usize::MAX);
+        fresh.solve(&next, variant, 50.0);
         same(&t, &fresh);
     }
 
@@ -840,12 +839,7 @@ mod tests {
             }
         }
         let mut main = Topp::default();
-        main.solve(
-            &g,
-            Variant::Envelope { v: 0.999, a: 0.995 },
-            100.0,
-            usize::MAX,
-        );
+        main.solve(&g, Variant::Envelope { v: 0.999, a: 0.995 }, 100.0);
         for (variant, end) in [
             (Variant::Bound, 600),
             (Variant::Bound, 420),
@@ -854,7 +848,7 @@ mod tests {
             let mut shared = Topp::default();
             shared.solve_with_rows_of(&main, &g, variant, 100.0, end);
             let mut fresh = Topp::default();
-            fresh.solve(&g, variant, 100.0, usize::MAX);
+            fresh.solve(&g, variant, 100.0);
             for i in 0..=end {
                 let (a, b) = (shared.x[i], fresh.x[i]);
                 assert!(
@@ -878,7 +872,7 @@ mod tests {
                 p.b[CART + 1] = 1.0 / 15_000.0; // ṡ² ≤ 15 000, as A/κ of an arc
             }
             let mut t = Topp::default();
-            t.solve(&g, Variant::Bound, 0.0, usize::MAX);
+            t.solve(&g, Variant::Bound, 0.0);
             t.x
         };
         let exact = solve(0.0);
@@ -900,11 +894,11 @@ mod tests {
                 p.a[2] = 1.0 / joint_acc;
             }
             let mut t = Topp::default();
-            t.solve(&g, Variant::Bound, 0.0, usize::MAX);
+            t.solve(&g, Variant::Bound, 0.0);
             let (bound, x_bound) = (t.duration(&g, g.len()), t.x.clone());
             assert_eq!(t.joints_slack(&g, 1e-6), slack, "joint limit {joint_acc}");
             let mut c = Topp::default();
-            c.solve(&g, Variant::Cartesian, 0.0, usize::MAX);
+            c.solve(&g, Variant::Cartesian, 0.0);
             let same = x_bound
                 .iter()
                 .zip(&c.x)
@@ -917,7 +911,7 @@ mod tests {
     fn triangle_when_too_short_to_cruise() {
         let g = line(400, 1.0, 50.0, 1000.0);
         let mut t = Topp::default();
-        t.solve(&g, Variant::Bound, 0.0, usize::MAX);
+        t.solve(&g, Variant::Bound, 0.0);
         // Accelerate over half, decelerate over half: T = 2·√(L/A).
         let want = 2.0 * (1.0f64 / 1000.0).sqrt();
         assert!((t.duration(&g, g.len()) - want).abs() < 1e-9);
@@ -931,7 +925,7 @@ mod tests {
             p.b[CART + 1] = 0.01 / 1000.0;
         }
         let mut t = Topp::default();
-        t.solve(&g, Variant::Bound, 0.0, usize::MAX);
+        t.solve(&g, Variant::Bound, 0.0);
         let peak = t.x.iter().cloned().fold(0.0, f64::max);
         assert!(peak <= 1000.0 / 0.01 * (1.0 + 1e-12));
         assert!(peak >= 0.999 * (1000.0 / 0.01f64).min(2.0 * 1000.0 * 5.0));
