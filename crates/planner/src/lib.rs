@@ -24,7 +24,8 @@
 //!    sets and a forward pass the time-optimal ṡ(s) (Pham & Pham, IEEE T-RO 34(3), 2018;
 //!    box constraints solved in closed form, notes-planning.md §3.3). Jerk enters the envelope
 //!    as speed caps from the geometric terms q‴·ṡ³ and p‴·ṡ³ and at curvature steps.
-//! 3. **Jerk** (`profile.rs`): the envelope's s(t) is averaged over a window T = 2A/J (FIR
+//! 3. **Jerk** (`profile.rs`): the envelope, planned at a share k of the acceleration limits
+//!    (`Config::accel_share`, 0.5), is averaged in time over a window T = 2·k·A/J (FIR
 //!    kinematic smoothing: Biagiotti & Melchiorri 2012; Tajima & Sencer 2016), which bounds s⃛
 //!    and keeps the path; every stop gets a standstill of T so the averaged motion stops exactly
 //!    there, and every dip of the envelope (a corner) is held for T (`topp::erode`) so the
@@ -35,7 +36,11 @@
 //!    of the stretch the filter averaged and the nearest one beyond each end (`planner.rs`;
 //!    widened by a fixed 1 mm instead, the repairs cost 4 % of the corpus programs' time,
 //!    a third of one program crawling at 0.3 mm/s). Cost: about T per stop or sharp corner
-//!    over the bound (notes-planning.md §6).
+//!    over the bound (notes-planning.md §6). Every change of speed Δv then takes
+//!    Δv/(k·A) + T, least at k = √(Δv·J/2)/A: a jerk-limited optimum needs 2√(Δv/J), so the
+//!    full-A filter (k = 1, T = 0.12 s on the default machine) spent 2.5× that on the 20 mm/s
+//!    dips of corner-dense programs; k = 0.5 halves T and costs rapids from rest a little
+//!    (71 corpus programs Σbound/Σduration 0.900 → 0.923; the trade is measured in `Config`).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
 //!    window, not on the program (6.9 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
@@ -52,13 +57,14 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - On 52 corpus CAM programs Σbound/Σduration is 0.90 (0.81 before arc blending, 0.87
-//!   before repairs were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
-//!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70; `birthday.nc` 0.62 → 0.87; `Alien.tap`,
+//! - On 71 corpus programs Σbound/Σduration is 0.92 and 53 of them reach 0.80 (0.81 before
+//!   arc blending, 0.87 before repairs were confined to the stretch they fix, 0.90 with the
+//!   envelope at the full acceleration and T = 2A/J). Arc joins are blended: 0.81 → 0.87
+//!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5; `birthday.nc` 0.62 → 0.87; `Alien.tap`,
 //!   arcs with 0.3 µm moves between them, 0.85 → 0.95). A corner or a curvature step within
 //!   0.01 mm still caps the speed under the jerk limit: a serpentine of tangent half-circles
 //!   R2 flips the centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and
-//!   runs at 0.59 of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`)
+//!   runs at 0.67 of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`)
 //!   keep the cap at which the step of q″·ṡ² is ≤ J × servo period. A 90° corner between a
 //!   plunge and an arc is blended like a line corner, at a crawl (notes-planning.md §6), and
 //!   can take a little longer than the exact stop it replaced (+2 % on a FreeCAD test
@@ -67,13 +73,14 @@
 //!   the test's 0.25 mm sine, 0.96–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
 //!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip
 //!   of the geometric-jerk cap at every vertex, held for T by `topp::erode`). What stays far
-//!   from the bound are programs of real corners: a 3-D relief raster (0.25) turns 5–30° every
+//!   from the bound are programs of real corners: a 3-D relief raster (0.34) turns 5–30° every
 //!   0.3–0.8 mm, too sharp to fit within 0.01 mm, and each blended corner caps the speed at
 //!   (0.5·J/|p‴|)^⅓ (10–50 mm/s there; the jerk-free bound takes it at the centripetal limit,
-//!   ~70 mm/s), then holds that dip for T; a laser raster (0.63) stops or reverses at the end
+//!   ~70 mm/s), then holds that dip for T; a laser raster (0.72) stops or reverses at the end
 //!   of every row, and a jerk-limited stop from 100 mm/s costs at least 2·(2√(v/J) − v/A) ≈
-//!   0.11 s more than a jerk-free one (J = 50 000, A = 3 000) — the filter's cost, T = 0.12 s,
-//!   is close to that, so the bound T*₂ cannot be reached there by any jerk-limited plan.
+//!   0.11 s more than a jerk-free one (J = 50 000, A = 3 000) — the filter's cost, T + the
+//!   slower ramps, ≈ 0.13 s, is close to that, so the bound T*₂ cannot be reached there by
+//!   any jerk-limited plan.
 //! - The jerk limit is held by the filter window plus checks at knots (2 ms), at grid points
 //!   and on the output itself: the planner samples its Hermite segments at the servo period
 //!   and checks their third-difference joint jerk, exactly what `verify` and the MCU see (a

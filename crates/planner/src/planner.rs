@@ -340,7 +340,7 @@ impl Inverse {
             angular_velocity: 1.0 / (l.angular_velocity * mv),
             cart_accel: 1.0 / (l.cart_accel * ma),
             angular_accel: 1.0 / (l.angular_accel * ma),
-            // The TCP jerk is checked against the limit itself: the filter window T = 2A/J
+            // The TCP jerk is checked against the limit itself: the filter window T = 2kA/J
             // bounds it at J·accel_margin on a full swing of the Cartesian acceleration (every
             // rapid of a raster program), over J·jerk_margin by 4.7 %, and each such knot cost
             // a repaired window; jerk_margin is for the joints' servo-rate third differences.
@@ -390,7 +390,12 @@ impl<'k> Planner<'k> {
         lim: Limits,
         cfg: Config,
     ) -> Result<Planner<'k>, PlanError> {
-        if !(lim.is_valid() && cfg.filter_factor.is_finite() && cfg.filter_factor > 0.0) {
+        if !(lim.is_valid()
+            && cfg.filter_factor.is_finite()
+            && cfg.filter_factor > 0.0
+            && cfg.accel_share > 0.0
+            && cfg.accel_share <= 1.0)
+        {
             return Err(PlanError::BadLimits);
         }
         Ok(Planner {
@@ -416,7 +421,7 @@ impl<'k> Planner<'k> {
             x0: 0.0,
             x0_bound: 0.0,
             x0_cart: 0.0,
-            raw: Raw::new(lim.fir_window(cfg.filter_factor)),
+            raw: Raw::new(lim.fir_window(cfg.filter_factor * cfg.accel_share)),
             next_knot: 0,
             prev: None,
             out: VecDeque::new(),
@@ -789,7 +794,7 @@ impl<'k> Planner<'k> {
         let (knot0, prev0, out0) = (self.next_knot, self.prev, self.out.len());
         let variant = Variant::Envelope {
             v: self.cfg.velocity_margin,
-            a: self.cfg.accel_margin,
+            a: self.cfg.accel_margin * self.cfg.accel_share,
         };
         let w = self.raw.window;
         // Envelope, then its dips held for T (topp::erode), then the envelope under those caps.

@@ -434,9 +434,10 @@ fn arcs_and_lines_blend_without_stopping() {
 /// curvature flips by 1/mm at every join, which a quintic blend ramps within `G64 P`.
 /// Unblended (`G64 P0`) the planner caps the speed at each step instead. The flip of the
 /// centripetal acceleration (±1 250 mm/s² at 50 mm/s) within a ramp of 2 mm holds the
-/// speed near 30 mm/s under the jerk limit, which the jerk-free bound ignores (0.59). The
-/// blend beats the capped steps by 23 % (2.88 s against 3.58 s; 3.75 s before repairs were
-/// confined to the stretch they fix).
+/// speed near 30 mm/s under the jerk limit, which the jerk-free bound ignores (0.67). The
+/// blend beats the capped steps by 12 % (2.54 s against 2.89 s; with the raw profile at the
+/// full acceleration and the filter at T = 2A/J, `Config::accel_share` 1, 2.88 s against
+/// 3.58 s: the capped steps are speed dips, which the shorter window serves best).
 #[test]
 fn serpentine_of_tangent_arcs() {
     let program = |tol: f64| {
@@ -470,7 +471,7 @@ fn serpentine_of_tangent_arcs() {
     let (raw, rep_raw) = run(&program(0.0));
     assert_clean("serpentine G64 P0", &raw, &rep_raw, 1e-4);
     assert!(
-        plan.stats.efficiency() >= 0.55 && plan.stats.duration_s < 0.85 * raw.stats.duration_s,
+        plan.stats.efficiency() >= 0.6 && plan.stats.duration_s < 0.9 * raw.stats.duration_s,
         "{} / unblended {} s",
         figures("serpentine", &plan, &rep),
         raw.stats.duration_s
