@@ -14,21 +14,21 @@ use common::{hexaglide, num, tmp};
 /// (program, path tolerance in mm — `G64 P` (+ Q) or the machine's default 0.01 —,
 /// efficiency floor a little under what was measured).
 const PROGRAMS: &[(&str, f64, f64)] = &[
-    ("cncjs/jsdc.gcode", 0.01, 0.70),
-    ("bcnc/sample.gcode", 0.01, 0.63),
-    ("camotics/examples/scorpion/scorpion.nc", 0.01, 0.70),
-    ("camotics/examples/locket/engrave.ngc", 0.01, 0.30),
-    ("pygcode/linuxcnc/Heart.tap", 0.01, 0.80),
-    ("gcode-rs/_dxf2gcode_join.ngc", 0.01, 0.88),
-    ("led_floor/6mm/1024_block_14bit.nc", 0.01, 0.83),
-    ("freecad/PathTests/test_linuxcnc_metric_ref.ngc", 0.01, 0.88),
+    ("cncjs/jsdc.gcode", 0.01, 0.85),
+    ("bcnc/sample.gcode", 0.01, 0.76),
+    ("camotics/examples/scorpion/scorpion.nc", 0.01, 0.80),
+    ("camotics/examples/locket/engrave.ngc", 0.01, 0.42),
+    ("pygcode/linuxcnc/Heart.tap", 0.01, 0.86),
+    ("gcode-rs/_dxf2gcode_join.ngc", 0.01, 0.92),
+    ("led_floor/6mm/1024_block_14bit.nc", 0.01, 0.90),
+    ("freecad/PathTests/test_linuxcnc_metric_ref.ngc", 0.01, 0.92),
     // Arcs joined to arcs and lines, tangent to CAM rounding or not: quintic blends.
-    ("tinyg/birthday.nc", 0.01, 0.80),
-    ("ugs/test_files/arc_rword_test.gcode", 0.01, 0.88),
+    ("tinyg/birthday.nc", 0.01, 0.92),
+    ("ugs/test_files/arc_rword_test.gcode", 0.01, 0.92),
     // Arcs with 0.3 µm lines and arcs between them (cut out by the blends around them).
-    ("pygcode/linuxcnc/Alien.tap", 0.01, 0.90),
+    ("pygcode/linuxcnc/Alien.tap", 0.01, 0.93),
     // G64 P0.1 Q0.01 (mm): merged CAM points, then blended or fitted.
-    ("linuxcnc-tp-nc_files/performance/LHchips4.ngc", 0.11, 0.25),
+    ("linuxcnc-tp-nc_files/performance/LHchips4.ngc", 0.11, 0.31),
 ];
 
 fn corpus() -> Option<PathBuf> {

@@ -45,7 +45,8 @@ pub enum PlanError {
         /// Which value.
         what: &'static str,
     },
-    /// The limits are not all positive and finite.
+    /// The limits are not all positive and finite (or the configuration's filter factor and
+    /// acceleration share are out of range).
     #[error("limits must be positive finite numbers")]
     BadLimits,
     /// A move after `finish`.

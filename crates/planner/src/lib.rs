@@ -43,7 +43,7 @@
 //!    (71 corpus programs Σbound/Σduration 0.900 → 0.923; the trade is measured in `Config`).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
-//!    window, not on the program (6.9 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
+//!    window, not on the program (7.0 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
 //! 5. **Output** (`output.rs`): knots every `knot_period` with exact IK position and velocity of
 //!    every joint (q′ and q″ at a knot are the Hermite interpolation, in s, of the exact values
 //!    at the grid points around it wherever the path between them is C²; across stops,
@@ -60,8 +60,8 @@
 //! - On 71 corpus programs Σbound/Σduration is 0.92 and 53 of them reach 0.80 (0.81 before
 //!   arc blending, 0.87 before repairs were confined to the stretch they fix, 0.90 with the
 //!   envelope at the full acceleration and T = 2A/J). Arc joins are blended: 0.81 → 0.87
-//!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5; `birthday.nc` 0.62 → 0.87; `Alien.tap`,
-//!   arcs with 0.3 µm moves between them, 0.85 → 0.95). A corner or a curvature step within
+//!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5; `birthday.nc` 0.62 →
+//!   0.87; `Alien.tap`, arcs with 0.3 µm moves between them, 0.85 → 0.95). A corner or a curvature step within
 //!   0.01 mm still caps the speed under the jerk limit: a serpentine of tangent half-circles
 //!   R2 flips the centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and
 //!   runs at 0.67 of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`)
@@ -69,8 +69,8 @@
 //!   plunge and an arc is blended like a line corner, at a crawl (notes-planning.md §6), and
 //!   can take a little longer than the exact stop it replaced (+2 % on a FreeCAD test
 //!   program of four such corners).
-//! - Dense CAM chords of smooth curves are fitted (`fit.rs`) and run near the bound (0.90 on
-//!   the test's 0.25 mm sine, 0.96–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
+//! - Dense CAM chords of smooth curves are fitted (`fit.rs`) and run near the bound (0.93 on
+//!   the test's 0.25 mm sine, 0.95–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
 //!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip
 //!   of the geometric-jerk cap at every vertex, held for T by `topp::erode`). What stays far
 //!   from the bound are programs of real corners: a 3-D relief raster (0.34) turns 5–30° every

@@ -157,6 +157,20 @@ fn bad_input_is_an_error_never_a_panic() {
         .then_some(())
         .is_some()
     );
+    // The envelope's share of the acceleration limits must be in (0, 1].
+    for share in [0.0, -0.5, 1.5, f64::NAN] {
+        let cfg = Config {
+            accel_share: share,
+            ..Config::default()
+        };
+        assert!(
+            matches!(
+                Planner::new(&m, Tool::NONE, HOME, Limits::default(), cfg),
+                Err(PlanError::BadLimits)
+            ),
+            "accel_share {share}"
+        );
+    }
 }
 
 #[test]
