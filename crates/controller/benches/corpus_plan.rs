@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use controller::moves::{Step, Steps, planner_limits};
+use controller::moves::{Step, Steps, planner_config, planner_limits};
 use controller::program;
 use criterion::{Criterion, criterion_group, criterion_main};
 use gcode::Interpreter;
@@ -118,9 +118,8 @@ fn benches(c: &mut Criterion) {
     let m = machine::default_machine();
     let lim = planner_limits(&m);
     let controller = Config {
-        servo_period: m.planner.servo_period,
         figures: false,
-        ..Config::default()
+        ..planner_config(&m)
     };
     let with_figures = Config {
         figures: true,

@@ -151,10 +151,7 @@ impl<'a, 'k> Trajectory<'a, 'k> {
     ) -> Result<Trajectory<'a, 'k>, RunError> {
         let kin: &dyn Kinematics = &machine.kinematics;
         let lim = crate::moves::planner_limits(machine);
-        let cfg = Config {
-            servo_period: machine.planner.servo_period,
-            ..Config::default()
-        };
+        let cfg = crate::moves::planner_config(machine);
         let planner = Planner::new(kin, Tool::NONE, start, lim, cfg)?;
         Ok(Trajectory {
             steps: Steps::new(Interpreter::new(name, text, setup)),

@@ -11,7 +11,7 @@ use gcode::canon::{Direction, FeedMode, MotionMode};
 use gcode::{Canon, GcodeError, Interpreter, Op};
 use kinematics::{Pose, Tool, Vec3};
 use machine::Machine;
-use planner::{Corner, Feed, Limits, Move, MoveKind};
+use planner::{Config, Corner, Feed, Limits, Move, MoveKind};
 
 /// Something the program does that is not a move.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,6 +69,17 @@ pub fn planner_limits(machine: &Machine) -> Limits {
         angular_velocity: c.angular_velocity,
         angular_accel: c.angular_acceleration,
         default_tolerance: machine.planner.blend_tolerance,
+    }
+}
+
+/// The planner configuration for `machine`: its servo period and, where the machine file sets
+/// it, the envelope's share of the acceleration limits; the rest the planner's defaults.
+pub fn planner_config(machine: &Machine) -> Config {
+    let d = Config::default();
+    Config {
+        servo_period: machine.planner.servo_period,
+        accel_share: machine.planner.accel_share.unwrap_or(d.accel_share),
+        ..d
     }
 }
 

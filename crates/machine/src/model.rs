@@ -44,6 +44,10 @@ pub struct PlannerSettings {
     pub blend_tolerance: f64,
     /// Sampling and verification period (s).
     pub servo_period: f64,
+    /// Share (0, 1] of the acceleration limits the planner's envelope uses under its jerk
+    /// filter, whose window shrinks with it (`planner::Config::accel_share`); `None`: the
+    /// planner's default.
+    pub accel_share: Option<f64>,
 }
 
 /// The servo drives (analog velocity mode).
@@ -384,6 +388,10 @@ impl Machine {
             planner: PlannerSettings {
                 blend_tolerance: v.positive(&raw.planner.blend_tolerance, "blend_tolerance")?,
                 servo_period: v.in_range(&raw.planner.servo_period, "servo_period", 1e-5, 0.1)?,
+                accel_share: match &raw.planner.accel_share {
+                    Some(k) => Some(v.in_range(k, "accel_share", 0.0, 1.0)?),
+                    None => None,
+                },
             },
             drive: Drive {
                 full_scale_voltage: v

@@ -103,6 +103,8 @@ pub(crate) struct RawCartesianLimits {
 pub(crate) struct RawPlanner {
     pub blend_tolerance: Sp<f64>,
     pub servo_period: Sp<f64>,
+    #[serde(default)]
+    pub accel_share: Option<Sp<f64>>,
 }
 
 #[derive(Deserialize)]

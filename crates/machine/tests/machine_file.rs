@@ -237,3 +237,35 @@ fn geometry_is_written_back_in_place() {
         DEFAULT_TOML.lines().count()
     );
 }
+
+/// `[planner] accel_share` is optional (the planner's default where absent) and must lie in
+/// (0, 1].
+#[test]
+fn accel_share_is_optional_and_bounded() {
+    assert_eq!(machine::default_machine().planner.accel_share, None);
+    let with = |v: &str| {
+        edit(
+            "[planner]",
+            "servo_period = 0.001",
+            &format!("servo_period = 0.001\naccel_share = {v}"),
+        )
+    };
+    let m = Machine::from_toml(&with("0.7"), "ok.toml").expect("0.7 is in range");
+    assert_eq!(m.planner.accel_share, Some(0.7));
+    let m = Machine::from_toml(&with("1.0"), "ok.toml").expect("1 is in range");
+    assert_eq!(m.planner.accel_share, Some(1.0));
+    for bad in ["0.0", "1.5", "-0.5"] {
+        let text = with(bad);
+        let err = error_at(&text, &format!("accel_share = {bad}"));
+        assert!(
+            matches!(
+                err.kind,
+                LoadErrorKind::OutOfRange {
+                    key: "accel_share",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+    }
+}

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use controller::moves::{Step, Steps, planner_limits};
+use controller::moves::{Step, Steps, planner_config, planner_limits};
 use controller::program::{self, Program};
 use gcode::Interpreter;
 use kinematics::{Hexaglide, Joints, Kinematics, Pose, Tool};
@@ -250,9 +250,8 @@ fn plan_report(e: &PlanError, prog: &Program) -> Report {
 pub fn run(args: Args) -> miette::Result<ExitCode> {
     let (m, prog, setup) = args.program.load()?;
     let cfg = Config {
-        servo_period: m.planner.servo_period,
         figures: !args.no_figures,
-        ..Config::default()
+        ..planner_config(&m)
     };
     let out = match &args.out {
         None => None,
