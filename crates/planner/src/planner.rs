@@ -50,6 +50,13 @@ use crate::path::{PathBuilder, Segment, SegmentKind};
 use crate::profile::{Raw, State};
 use crate::topp::{CART, GridPoint, Topp, Variant, erode, interval_time};
 
+/// Passes per window that stop T after their first failing knot (`Planner::plan_window`).
+/// With 2, la_peinture's first 30 000 lines take 8 % fewer instructions (889 → 817 M; 1: 834 M,
+/// 4: 811 M), tiger's first 20 000 12 % and DXF473's first 40 000 15 % fewer, every plan within
+/// 0.1 % of its duration; stopping at every failing spot (repairing one spot per round) left
+/// 46 knots unrepaired on the 71 corpus programs, 1 as before with 2.
+const EARLY_STOPS: usize = 2;
+
 /// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed (the
 /// rest is for the filter's s⃛ and s̈ terms; the knot checks repair what the sum exceeds).
 /// 0.5 against 0.3 on the 52 corpus programs: 2.1 % less time per program (geometric mean;
@@ -804,6 +811,13 @@ impl<'k> Planner<'k> {
         self.topp.solve(&self.grid[w0..], variant, self.x0);
         let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
+        // The first passes of a window stop T after their first failing knot (`early` of
+        // them): the repair there changes the raw profile from about that point on, so every
+        // knot past it would be computed again (half a window per repaired window on average;
+        // la_peinture's repairs were 15 % of its planning). Later passes run to the end and
+        // collect every failing knot, so that a window of many failing spots is repaired in
+        // few rounds, all at once, as before.
+        let mut early = EARLY_STOPS;
         let mut bad: Vec<Bad> = Vec::new();
         let mut commit;
         let mut knot_commit;
@@ -888,9 +902,17 @@ impl<'k> Planner<'k> {
             past_commit = cp.past_commit;
             knot_commit = cp.knot_commit;
             prev_commit = cp.prev_commit;
+            let bad0 = bad.len();
+            let mut stop_at = f64::INFINITY;
+            let mut cut = false;
             loop {
                 let t = self.next_knot as f64 * self.cfg.knot_period;
                 if t > t_check {
+                    break;
+                }
+                if t > stop_at {
+                    cut = true;
+                    early -= 1;
                     break;
                 }
                 if (self.next_knot - knot0) % CHECKPOINT_KNOTS == 0
@@ -970,12 +992,27 @@ impl<'k> Planner<'k> {
                 if t <= t_commit {
                     self.out.push_back(knot);
                 }
+                if early > 0 && bad.len() > bad0 && stop_at.is_infinite() {
+                    stop_at = t + w;
+                }
             }
             if !past_commit {
                 knot_commit = self.next_knot;
                 prev_commit = self.prev;
             }
-            if bad.is_empty() || round >= self.cfg.max_repairs {
+            if bad.is_empty() {
+                break; // a pass that found nothing ran to the end
+            }
+            if round >= self.cfg.max_repairs {
+                if cut {
+                    // Out of repairs: check the rest of the window as it is.
+                    early = 0;
+                    resolve = false;
+                    old_x.clone_from(&self.topp.x);
+                    old_u.clone_from(&self.topp.u);
+                    self.raw.truncate(len0, t_end0, s_end0);
+                    continue;
+                }
                 self.stats.unrepaired += bad.len() as u64;
                 break;
             }
