@@ -40,7 +40,7 @@
 //!    Δv/(k·A) + T, least at k = √(Δv·J/2)/A: a jerk-limited optimum needs 2√(Δv/J), so the
 //!    full-A filter (k = 1, T = 0.12 s on the default machine) spent 2.5× that on the 20 mm/s
 //!    dips of corner-dense programs; k = 0.5 halves T and costs rapids from rest a little
-//!    (71 corpus programs Σbound/Σduration 0.900 → 0.923; the trade is measured in `Config`).
+//!    (74 corpus programs Σbound/Σduration 0.900 → 0.923; the trade is measured in `Config`).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
 //!    window, not on the program (7.0 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
@@ -57,9 +57,10 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - On 71 corpus programs Σbound/Σduration is 0.92 and 53 of them reach 0.80 (0.81 before
-//!   arc blending, 0.87 before repairs were confined to the stretch they fix, 0.90 with the
-//!   envelope at the full acceleration and T = 2A/J). Arc joins are blended: 0.81 → 0.87
+//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.92 and 53 of them reach 0.80
+//!   (0.90 and 46 with the envelope at the full acceleration and T = 2A/J; on the 52 measured
+//!   earlier, 0.81 before arc blending and 0.87 before repairs were confined to the stretch
+//!   they fix). Arc joins are blended: 0.81 → 0.87
 //!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5; `birthday.nc` 0.62 →
 //!   0.87; `Alien.tap`, arcs with 0.3 µm moves between them, 0.85 → 0.95). A corner or a curvature step within
 //!   0.01 mm still caps the speed under the jerk limit: a serpentine of tangent half-circles

@@ -126,7 +126,7 @@ pub struct Config {
     /// k = √(Δv·J/2)/A — 1 for a rapid from rest, 0.5 at Δv ≈ 90 mm/s, 0.25 for the 20 mm/s
     /// dips of a corner-dense program (default machine, A = 3 m/s², J = 50 m/s³); a
     /// jerk-limited optimum takes 2√(Δv/J) there, the full-A filter 2.5× that. Measured on
-    /// 71 corpus programs (Σbound/Σduration) and the test programs: 1 → 0.900, 0.7 → 0.916,
+    /// 74 corpus programs (Σbound/Σduration) and the test programs: 1 → 0.900, 0.7 → 0.916,
     /// 0.5 → 0.923, 0.35 → 0.929; at 0.5 the test programs gain up to +0.10 efficiency, rapids
     /// lose 0.03 and the pass at the workspace edge 1.46× → 1.43× over the derated baseline; at
     /// 0.35 that pass drops to 1.34×. Knots are still checked against the full limits.
