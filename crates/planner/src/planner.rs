@@ -61,7 +61,9 @@ const EARLY_STOPS: usize = 2;
 /// rest is for the filter's s⃛ and s̈ terms; the knot checks repair what the sum exceeds).
 /// 0.5 against 0.3 on the 52 corpus programs: 2.1 % less time per program (geometric mean;
 /// corner-dense programs 6–13 %), tiger and tball-pocket 2–3 % slower, no limit broken; 0.7
-/// gained more on corners but repaired 25 % more windows of la_peinture.
+/// gained more on corners but repaired 25 % more windows of la_peinture. With the envelope at
+/// half the acceleration (`Config::accel_share`), 0.6 and 0.7 gained 0.2 and 0.4 % on the 74
+/// corpus programs but let the feed reach 1.00004 and 1.00017 of its limit: kept at 0.5.
 const GEOMETRIC_JERK_SHARE: f64 = 0.5;
 /// Tolerance of the knots' feed check on the margin-scaled feed: the profile cruises at that
 /// cap, and a blend's |p′| between the samples of its speed bound exceeds the bound by up to
