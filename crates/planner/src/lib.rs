@@ -63,8 +63,8 @@
 //!   they fix). Arc joins are blended: 0.81 → 0.87 (`communicator.nc`, 4 335 arcs, 0.49 →
 //!   0.70, 0.79 at k = 0.5; `birthday.nc` 0.62 → 0.87; `Alien.tap`, arcs with 0.3 µm moves
 //!   between them, 0.85 → 0.95). A corner or a curvature step within 0.01 mm still caps
-//!   the speed under the jerk limit: a serpentine of tangent half-circles R2 flips the centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and
-//!   runs at 0.67 of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`)
+//!   the speed under the jerk limit: a serpentine of tangent half-circles R2 flips the
+//!   centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and runs at 0.67 of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`)
 //!   keep the cap at which the step of q″·ṡ² is ≤ J × servo period. A 90° corner between a
 //!   plunge and an arc is blended like a line corner, at a crawl (notes-planning.md §6), and
 //!   can take a little longer than the exact stop it replaced (+2 % on a FreeCAD test
