@@ -64,11 +64,12 @@
 //!   0.70, 0.79 at k = 0.5; `birthday.nc` 0.62 → 0.87; `Alien.tap`, arcs with 0.3 µm moves
 //!   between them, 0.85 → 0.95). A corner or a curvature step within 0.01 mm still caps
 //!   the speed under the jerk limit: a serpentine of tangent half-circles R2 flips the
-//!   centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and runs at 0.67 of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`)
-//!   keep the cap at which the step of q″·ṡ² is ≤ J × servo period. A 90° corner between a
-//!   plunge and an arc is blended like a line corner, at a crawl (notes-planning.md §6), and
-//!   can take a little longer than the exact stop it replaced (+2 % on a FreeCAD test
-//!   program of four such corners).
+//!   centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and runs at 0.67
+//!   of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`) keep the cap
+//!   at which the step of q″·ṡ² is ≤ J × servo period. A 90° corner between a plunge and an
+//!   arc is blended like a line corner, at a crawl (notes-planning.md §6), and can take a
+//!   little longer than the exact stop it replaced (+2 % on a FreeCAD test program of four
+//!   such corners).
 //! - Dense CAM chords of smooth curves are fitted (`fit.rs`) and run near the bound (0.93 on
 //!   the test's 0.25 mm sine, 0.95–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
 //!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip
