@@ -30,10 +30,12 @@
 //! the envelope's rows rescaled to limit 1, and the Cartesian-only plan only where a joint
 //! limit comes near binding (`Topp::joints_slack`), its forward pass only as far as the
 //! window is committed. On large corpus programs
-//! (`controller/benches/corpus_plan.rs`, medians of five): 2 160–4 970× with the bound and
-//! baseline, 2 340–5 010× without, the slowest a laser raster whose micro-blends at row
-//! reversals still need 299 repaired windows (this shared machine moves such figures by
-//! ±10 % between runs).
+//! (`controller/benches/corpus_plan.rs`, medians of five, a quiet day): 2 160–4 970× with the
+//! bound and baseline, 2 340–5 010× without; the slowest, a laser raster, is now machined 9 %
+//! faster (`Config::accel_share`) and planned 7 % cheaper (repair passes cut short), 0.97× that
+//! real-time factor by instruction counts. Its micro-blends at row reversals still need about
+//! 500 repair rounds, most for the TCP jerk term 3·p″·ṡ·s̈ (this shared machine moves such
+//! figures by ±10 % between runs, and by more under outside load).
 //! Does not read a clock (architecture invariant 5); tests: `tests/plan.rs`.
 
 use std::cell::Cell;
