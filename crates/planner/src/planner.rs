@@ -56,7 +56,8 @@ use crate::topp::{CART, GridPoint, Topp, Variant, erode, interval_time};
 /// With 2, la_peinture's first 30 000 lines take 8 % fewer instructions (889 → 817 M; 1: 834 M,
 /// 4: 811 M), tiger's first 20 000 12 % and DXF473's first 40 000 15 % fewer, every plan within
 /// 0.1 % of its duration; stopping at every failing spot (repairing one spot per round) left
-/// 46 knots unrepaired on the 74 corpus programs, 1 as before with 2.
+/// 46 knots unrepaired on the 74 corpus programs, 2 leaves 1 (LHchips4, as without early stops
+/// at `Config::accel_share` 0.5).
 const EARLY_STOPS: usize = 2;
 
 /// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed (the
