@@ -1008,45 +1008,42 @@ impl<'k> Planner<'k> {
             if bad.is_empty() {
                 break; // a pass that found nothing ran to the end
             }
-            if round >= self.cfg.max_repairs {
-                if cut {
-                    // Out of repairs: check the rest of the window as it is.
-                    early = 0;
-                    resolve = false;
-                    old_x.clone_from(&self.topp.x);
-                    old_u.clone_from(&self.topp.u);
-                    self.raw.truncate(len0, t_end0, s_end0);
-                    continue;
-                }
+            if round >= self.cfg.max_repairs && !cut {
                 self.stats.unrepaired += bad.len() as u64;
                 break;
             }
-            round += 1;
-            self.stats.repairs += 1;
-            let win = &mut self.grid[w0..];
-            for b in &bad {
-                match b.at {
-                    // A speed cap the filter overshot: hold the raw profile at that cap for T
-                    // around the point, like `erode`.
-                    Some((s, x)) => {
-                        let r = 0.7 * x.sqrt() * w;
-                        for i in around(win, n, s - r, s + r) {
-                            let p = &mut win[i];
-                            dirty = dirty.start.min(i)..dirty.end.max(i + 1);
-                            p.x_repair = p.x_repair.min(x).max(floor(p));
-                            if b.jerk {
-                                p.a_scale = (p.a_scale * 0.8).max(0.05);
+            if round >= self.cfg.max_repairs {
+                // Out of repairs, the pass cut short: check the rest of the window as it is.
+                early = 0;
+                resolve = false;
+            } else {
+                round += 1;
+                self.stats.repairs += 1;
+                let win = &mut self.grid[w0..];
+                for b in &bad {
+                    match b.at {
+                        // A speed cap the filter overshot: hold the raw profile at that cap for T
+                        // around the point, like `erode`.
+                        Some((s, x)) => {
+                            let r = 0.7 * x.sqrt() * w;
+                            for i in around(win, n, s - r, s + r) {
+                                let p = &mut win[i];
+                                dirty = dirty.start.min(i)..dirty.end.max(i + 1);
+                                p.x_repair = p.x_repair.min(x).max(floor(p));
+                                if b.jerk {
+                                    p.a_scale = (p.a_scale * 0.8).max(0.05);
+                                }
                             }
                         }
-                    }
-                    // Anything else: lower the raw profile the filter averaged into this knot.
-                    None => {
-                        let (lo, hi) = (self.raw.raw_s(b.t - w), self.raw.raw_s(b.t));
-                        let f = (0.9 / b.ratio).clamp(0.25, 0.85);
-                        for i in around(win, n, lo, hi) {
-                            let p = &mut win[i];
-                            dirty = dirty.start.min(i)..dirty.end.max(i + 1);
-                            p.x_repair = p.x_repair.min(self.topp.x[i] * f).max(floor(p));
+                        // Anything else: lower the raw profile the filter averaged into this knot.
+                        None => {
+                            let (lo, hi) = (self.raw.raw_s(b.t - w), self.raw.raw_s(b.t));
+                            let f = (0.9 / b.ratio).clamp(0.25, 0.85);
+                            for i in around(win, n, lo, hi) {
+                                let p = &mut win[i];
+                                dirty = dirty.start.min(i)..dirty.end.max(i + 1);
+                                p.x_repair = p.x_repair.min(self.topp.x[i] * f).max(floor(p));
+                            }
                         }
                     }
                 }
