@@ -94,6 +94,7 @@ fn corpus_cam_programs_hold_every_limit_within_their_tolerance() {
                 1.0 + 1e-6,
             ),
             ("joint jerk", num(&v, "max_joint_jerk_ratio"), 1.01),
+            ("unrepaired knots", num(&v, "unrepaired"), 0.0),
             ("path deviation", num(&v, "max_path_deviation_mm"), tol),
         ];
         for (what, got, limit) in checks {

@@ -57,7 +57,7 @@ use crate::topp::{CART, GridPoint, Topp, Variant, erode, interval_time};
 /// 4: 811 M), tiger's first 20 000 12 % and DXF473's first 40 000 15 % fewer, every plan within
 /// 0.1 % of its duration; stopping at every failing spot (repairing one spot per round) left
 /// 46 knots unrepaired on the 74 corpus programs, 2 leaves 1 (LHchips4, as without early stops
-/// at `Config::accel_share` 0.5).
+/// at `Config::accel_share` 0.5), which the late rounds' jerk repair clears (0 on all 74).
 const EARLY_STOPS: usize = 2;
 
 /// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed (the
@@ -179,7 +179,8 @@ pub struct Stats {
     pub windows: u64,
     /// Repair rounds.
     pub repairs: u64,
-    /// Knots still over a limit after `max_repairs` rounds (0 on every test program).
+    /// Knots still over a limit after `max_repairs` rounds (0 on every test program and on the
+    /// 74 corpus programs that plan).
     pub unrepaired: u64,
     /// Duration of the plan (s).
     pub duration_s: f64,
@@ -231,7 +232,9 @@ struct PointExtra {
 }
 
 /// A limit the filtered profile broke: at knot time `t` by `ratio`; `at`: a speed cap (s, x)
-/// of a grid point it crossed too fast.
+/// of a grid point it crossed too fast; `jerk`: a jerk among the limits broken at the knot
+/// (the joints' or the TCP's, knot to knot; not the servo-rate samples of `Prev::sampled_jerk`,
+/// which a lower speed repairs).
 #[derive(Debug, Clone, Copy)]
 struct Bad {
     t: f64,
@@ -940,19 +943,19 @@ impl<'k> Planner<'k> {
                     prev_commit = self.prev;
                 }
                 let st = self.raw.filtered(t);
-                let (knot, qdd, pdd, ratio) = match self.knot(t, st) {
+                let (knot, qdd, pdd, ratio, jerk) = match self.knot(t, st) {
                     Ok(k) => k,
                     Err(e) => {
                         self.out.truncate(out0); // nothing tentative is left to pop
                         return Err(e);
                     }
                 };
-                if ratio > 1.0 + 1e-7 {
+                if ratio.max(jerk) > 1.0 + 1e-7 {
                     bad.push(Bad {
                         t,
-                        ratio,
+                        ratio: ratio.max(jerk),
                         at: None,
-                        jerk: false,
+                        jerk: jerk > 1.0 + 1e-7,
                     });
                 }
                 if let Some((pt, ps)) = self.prev.as_ref().map(|p| (p.t, p.s)) {
@@ -969,7 +972,7 @@ impl<'k> Planner<'k> {
                                 t,
                                 ratio: r,
                                 at: None,
-                                jerk: true,
+                                jerk: false,
                             });
                         }
                         p.t = t;
@@ -1030,12 +1033,14 @@ impl<'k> Planner<'k> {
                                 let p = &mut win[i];
                                 dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                                 p.x_repair = p.x_repair.min(x).max(floor(p));
-                                if b.jerk {
-                                    p.a_scale = (p.a_scale * 0.8).max(0.05);
-                                }
                             }
                         }
                         // Anything else: lower the raw profile the filter averaged into this knot.
+                        // Where a knot's jerk still fails in the later half of the rounds, its
+                        // acceleration too: the filter's s⃛ is the raw s̈'s swing over T, which a
+                        // lower speed alone need not shrink (LHchips4's one unrepaired knot, TCP
+                        // jerk 1.012× after 16 rounds; from the first round, the program took
+                        // 17 % longer).
                         None => {
                             let (lo, hi) = (self.raw.raw_s(b.t - w), self.raw.raw_s(b.t));
                             let f = (0.9 / b.ratio).clamp(0.25, 0.85);
@@ -1043,6 +1048,9 @@ impl<'k> Planner<'k> {
                                 let p = &mut win[i];
                                 dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                                 p.x_repair = p.x_repair.min(self.topp.x[i] * f).max(floor(p));
+                                if b.jerk && 2 * round > self.cfg.max_repairs {
+                                    p.a_scale = (p.a_scale * 0.8).max(0.05);
+                                }
                             }
                         }
                     }
@@ -1191,7 +1199,7 @@ impl<'k> Planner<'k> {
         let last_t = self.out.back().map_or(f64::NEG_INFINITY, |k| k.t);
         if t > last_t + 1e-9 {
             let st = self.raw.filtered(t);
-            if let Ok((knot, _, _, _)) = self.knot(t, st) {
+            if let Ok((knot, _, _, _, _)) = self.knot(t, st) {
                 self.out.push_back(knot);
                 self.stats.knots += 1;
             }
@@ -1245,7 +1253,7 @@ impl<'k> Planner<'k> {
     // Inlined into the knot pass: returned through a call, the 300-byte result was copied
     // once more per knot (1 % of la_peinture's instructions).
     #[inline(always)]
-    fn knot(&self, t: f64, st: State) -> Result<(Knot, Joints, Vec3, f64), PlanError> {
+    fn knot(&self, t: f64, st: State) -> Result<(Knot, Joints, Vec3, f64, f64), PlanError> {
         let seg = self.segment_at(st.s);
         let jet = seg.eval(st.s);
         let (pp, _, _) = geom::platform(&jet, self.tool.length);
@@ -1290,15 +1298,17 @@ impl<'k> Planner<'k> {
             r = worse(r, qd[j].abs() * inv.joint_velocity[j]);
             r = worse(r, qdd[j].abs() * inv.joint_accel[j]);
         }
+        // The jerk terms apart: a repair lowers the raw acceleration too where they fail.
+        let mut rj: f64 = 0.0;
         if let Some(p) = &self.prev {
             let dt = t - p.t;
             if dt > 0.0 {
                 let idt = 1.0 / dt;
                 for j in 0..6 {
-                    r = worse(r, (qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
+                    rj = worse(rj, (qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
                 }
                 for k in 0..3 {
-                    r = worse(r, (pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
+                    rj = worse(rj, (pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
                 }
             }
         }
@@ -1314,6 +1324,6 @@ impl<'k> Planner<'k> {
             line: seg.line,
             moves: seg.moves,
         };
-        Ok((knot, qdd, pdd, r))
+        Ok((knot, qdd, pdd, r, rj))
     }
 }

@@ -3,7 +3,7 @@
 //! Owns [`Verifier`]: it samples the joint segments (cubic Hermite between knots) at the servo
 //! period, maps every sample back to a TCP pose with forward kinematics, and measures the
 //! deviation from the *programmed* path (the unblended lines and arcs of the input moves), the
-//! feed and per-axis Cartesian acceleration (central differences of the FK poses), and every
+//! feed and per-axis Cartesian acceleration and jerk (finite differences of the FK poses), and every
 //! joint's velocity and acceleration (analytic, of the polynomials) and jerk (third finite
 //! difference of the sampled positions), each against its limit. Streaming like the planner:
 //! memory does not grow with the program. Used by the tests and by `hexaglide plan --verify`.
@@ -35,6 +35,14 @@ pub struct VerifyReport {
     pub max_joint_accel_ratio: f64,
     /// Largest finite-difference joint jerk / limit.
     pub max_joint_jerk_ratio: f64,
+    /// Largest per-axis finite-difference TCP jerk / Cartesian limit (third differences of
+    /// the FK positions). Reported, not held: the planner holds the TCP jerk at its knots
+    /// (`Config::knot_period` apart), and the joints' cubic Hermite segments between them step
+    /// in acceleration at every knot, which third differences at the servo period see as
+    /// jerk (up to 2.6× the limit on DXF473 with knots every 2 ms; 1.0 with knots every 1 ms,
+    /// which took 31 % more instructions). The joints' own servo-rate jerk is held
+    /// (`max_joint_jerk_ratio`).
+    pub max_cart_jerk_ratio: f64,
     /// Samples where forward kinematics failed.
     pub fk_failures: u64,
     /// Source line of the largest path deviation.
@@ -188,6 +196,14 @@ impl<'k> Verifier<'k> {
             r.max_cart_accel_ratio = r.max_cart_accel_ratio.max(a.amax() / self.lim.cart_accel);
         }
         if n == 4 {
+            let (p0, p1, p2, p3) = (
+                self.hist[0].1,
+                self.hist[1].1,
+                self.hist[2].1,
+                self.hist[3].1,
+            );
+            let jp = (p3 - p2 * 3.0 + p1 * 3.0 - p0) / (h * h * h);
+            r.max_cart_jerk_ratio = r.max_cart_jerk_ratio.max(jp.amax() / self.lim.cart_jerk);
             let d3 = self.hist[3].0 - self.hist[2].0 * 3.0 + self.hist[1].0 * 3.0 - self.hist[0].0;
             for j in 0..6 {
                 let ratio = d3[j].abs() / (h * h * h) / self.lim.joint_jerk[j];

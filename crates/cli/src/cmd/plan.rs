@@ -82,6 +82,7 @@ impl Totals {
         m.max_joint_velocity_ratio = m.max_joint_velocity_ratio.max(r.max_joint_velocity_ratio);
         m.max_joint_accel_ratio = m.max_joint_accel_ratio.max(r.max_joint_accel_ratio);
         m.max_joint_jerk_ratio = m.max_joint_jerk_ratio.max(r.max_joint_jerk_ratio);
+        m.max_cart_jerk_ratio = m.max_cart_jerk_ratio.max(r.max_cart_jerk_ratio);
         if r.max_path_deviation_mm > m.max_path_deviation_mm {
             m.max_path_deviation_mm = r.max_path_deviation_mm;
             m.worst_deviation_line = r.worst_deviation_line;
@@ -339,6 +340,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
             "max_joint_velocity_ratio": r.max_joint_velocity_ratio,
             "max_joint_accel_ratio": r.max_joint_accel_ratio,
             "max_joint_jerk_ratio": r.max_joint_jerk_ratio,
+            "max_cart_jerk_ratio": r.max_cart_jerk_ratio,
             "fk_failures": r.fk_failures,
             "samples": r.samples,
             "blocks": s.blocks,
@@ -357,7 +359,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         );
         if args.verify {
             println!(
-                "verify: {} samples, deviation {:.4} mm (line {}), feed {:.6}, joint v {:.6} a {:.6} j {:.4}, FK failures {}",
+                "verify: {} samples, deviation {:.4} mm (line {}), feed {:.6}, joint v {:.6} a {:.6} j {:.4}, TCP a {:.6} j {:.4}, FK failures {}",
                 r.samples,
                 r.max_path_deviation_mm,
                 r.worst_deviation_line,
@@ -365,6 +367,8 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
                 r.max_joint_velocity_ratio,
                 r.max_joint_accel_ratio,
                 r.max_joint_jerk_ratio,
+                r.max_cart_accel_ratio,
+                r.max_cart_jerk_ratio,
                 r.fk_failures
             );
         }
@@ -374,7 +378,8 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
             && r.max_feed_ratio <= 1.0 + 1e-6
             && r.max_joint_velocity_ratio <= 1.0 + 1e-6
             && r.max_joint_accel_ratio <= 1.0 + 1e-6
-            && r.max_joint_jerk_ratio <= 1.01);
+            && r.max_joint_jerk_ratio <= 1.01
+            && r.max_cart_accel_ratio <= 1.0 + 1e-6);
     Ok(if clean {
         ExitCode::SUCCESS
     } else {

@@ -71,7 +71,7 @@ pub fn run(moves: &[Move]) -> (Plan, VerifyReport) {
 pub fn figures(name: &str, plan: &Plan, rep: &VerifyReport) -> String {
     let s = &plan.stats;
     format!(
-        "{name}: T {:.4} s, bound {:.4} s, eff {:.4}, derated {:.4} s (×{:.3}), dev {:.2e} mm, feed {:.6}, v {:.6}, a {:.6}, j {:.4}, cart a {:.4}, repairs {}, unrepaired {}, fk fails {}",
+        "{name}: T {:.4} s, bound {:.4} s, eff {:.4}, derated {:.4} s (×{:.3}), dev {:.2e} mm, feed {:.6}, v {:.6}, a {:.6}, j {:.4}, cart a {:.4} j {:.4}, repairs {}, unrepaired {}, fk fails {}",
         s.duration_s,
         s.bound_s,
         s.efficiency(),
@@ -83,6 +83,7 @@ pub fn figures(name: &str, plan: &Plan, rep: &VerifyReport) -> String {
         rep.max_joint_accel_ratio,
         rep.max_joint_jerk_ratio,
         rep.max_cart_accel_ratio,
+        rep.max_cart_jerk_ratio,
         s.repairs,
         s.unrepaired,
         rep.fk_failures,
@@ -100,6 +101,7 @@ pub fn assert_clean(name: &str, plan: &Plan, rep: &VerifyReport, tol: f64) {
     assert!(rep.max_joint_velocity_ratio <= 1.0 + 1e-6, "joint v: {f}");
     assert!(rep.max_joint_accel_ratio <= 1.0 + 1e-6, "joint a: {f}");
     assert!(rep.max_joint_jerk_ratio <= 1.01, "joint j: {f}");
+    assert_eq!(plan.stats.unrepaired, 0, "unrepaired: {f}");
     assert!(rep.max_path_deviation_mm <= tol, "deviation: {f}");
     assert!(
         plan.stats.bound_s <= plan.stats.duration_s * (1.0 + 1e-9),
