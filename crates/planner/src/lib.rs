@@ -87,7 +87,13 @@
 //!   and checks their third-difference joint jerk, exactly what `verify` and the MCU see (a
 //!   micro-blend crossed within one knot period showed there at up to 12× the limit on corpus
 //!   programs and nowhere in the knots' accelerations; now ≤ 1.01 on every corpus program
-//!   measured). Cartesian jerk is checked at the knots only.
+//!   measured). Cartesian jerk is checked at the knots only: `verify` reports it at the servo
+//!   period too (`VerifyReport::max_cart_jerk_ratio`), where the joints' C¹ Hermite pieces
+//!   step in acceleration at every knot and third differences see each step as jerk: ≤ 1.04
+//!   on the test programs, up to 2.6× on the corpus (DXF473; 1.0 with knots every 1 ms, at
+//!   31 % more instructions). Velocities making the pieces C² (the cubic spline's through
+//!   the knots) brought DXF473 to 1.1 but crossed the feed by 0.14 % at micro-blends
+//!   crossed within a few knots, where no spline through 2 ms knots is smooth; not kept.
 //!
 //! Rejected: Cartesian planning derated by one global factor so that no slider exceeds its
 //! limit (LinuxCNC with non-trivial kinematics today). It runs the whole program at its worst
