@@ -943,19 +943,22 @@ impl<'k> Planner<'k> {
                     prev_commit = self.prev;
                 }
                 let st = self.raw.filtered(t);
-                let (knot, qdd, pdd, ratio, jerk) = match self.knot(t, st) {
+                let (knot, qdd, pdd, ratio) = match self.knot(t, st) {
                     Ok(k) => k,
                     Err(e) => {
                         self.out.truncate(out0); // nothing tentative is left to pop
                         return Err(e);
                     }
                 };
-                if ratio.max(jerk) > 1.0 + 1e-7 {
+                if ratio > 1.0 + 1e-7 {
+                    // Which kind of limit, only for the rare knot that fails (kept out of
+                    // `knot`: its two ratios cost 1 % of la_peinture's instructions).
+                    let jerk = self.knot_jerk(t, &qdd, &pdd) > 1.0 + 1e-7;
                     bad.push(Bad {
                         t,
-                        ratio: ratio.max(jerk),
+                        ratio,
                         at: None,
-                        jerk: jerk > 1.0 + 1e-7,
+                        jerk,
                     });
                 }
                 if let Some((pt, ps)) = self.prev.as_ref().map(|p| (p.t, p.s)) {
@@ -1199,7 +1202,7 @@ impl<'k> Planner<'k> {
         let last_t = self.out.back().map_or(f64::NEG_INFINITY, |k| k.t);
         if t > last_t + 1e-9 {
             let st = self.raw.filtered(t);
-            if let Ok((knot, _, _, _, _)) = self.knot(t, st) {
+            if let Ok((knot, _, _, _)) = self.knot(t, st) {
                 self.out.push_back(knot);
                 self.stats.knots += 1;
             }
@@ -1253,7 +1256,7 @@ impl<'k> Planner<'k> {
     // Inlined into the knot pass: returned through a call, the 300-byte result was copied
     // once more per knot (1 % of la_peinture's instructions).
     #[inline(always)]
-    fn knot(&self, t: f64, st: State) -> Result<(Knot, Joints, Vec3, f64, f64), PlanError> {
+    fn knot(&self, t: f64, st: State) -> Result<(Knot, Joints, Vec3, f64), PlanError> {
         let seg = self.segment_at(st.s);
         let jet = seg.eval(st.s);
         let (pp, _, _) = geom::platform(&jet, self.tool.length);
@@ -1298,20 +1301,7 @@ impl<'k> Planner<'k> {
             r = worse(r, qd[j].abs() * inv.joint_velocity[j]);
             r = worse(r, qdd[j].abs() * inv.joint_accel[j]);
         }
-        // The jerk terms apart: a repair lowers the raw acceleration too where they fail.
-        let mut rj: f64 = 0.0;
-        if let Some(p) = &self.prev {
-            let dt = t - p.t;
-            if dt > 0.0 {
-                let idt = 1.0 / dt;
-                for j in 0..6 {
-                    rj = worse(rj, (qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
-                }
-                for k in 0..3 {
-                    rj = worse(rj, (pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
-                }
-            }
-        }
+        r = worse(r, self.knot_jerk(t, &qdd, &pdd));
         let knot = Knot {
             t,
             q,
@@ -1324,6 +1314,26 @@ impl<'k> Planner<'k> {
             line: seg.line,
             moves: seg.moves,
         };
-        Ok((knot, qdd, pdd, r, rj))
+        Ok((knot, qdd, pdd, r))
+    }
+
+    /// The worst of the joints' and the TCP's jerk ratios from the previous knot to one at `t`
+    /// with accelerations `qdd`, `pdd` (finite differences of the exact accelerations).
+    #[inline(always)]
+    fn knot_jerk(&self, t: f64, qdd: &Joints, pdd: &Vec3) -> f64 {
+        let mut r: f64 = 0.0;
+        if let Some(p) = &self.prev {
+            let dt = t - p.t;
+            if dt > 0.0 {
+                let (idt, inv) = (1.0 / dt, &self.inv);
+                for j in 0..6 {
+                    r = worse(r, (qdd[j] - p.qdd[j]).abs() * idt * inv.joint_jerk[j]);
+                }
+                for k in 0..3 {
+                    r = worse(r, (pdd[k] - p.pdd[k]).abs() * idt * inv.cart_jerk);
+                }
+            }
+        }
+        r
     }
 }

@@ -81,7 +81,10 @@ impl Totals {
         m.max_cart_accel_ratio = m.max_cart_accel_ratio.max(r.max_cart_accel_ratio);
         m.max_joint_velocity_ratio = m.max_joint_velocity_ratio.max(r.max_joint_velocity_ratio);
         m.max_joint_accel_ratio = m.max_joint_accel_ratio.max(r.max_joint_accel_ratio);
-        m.max_joint_jerk_ratio = m.max_joint_jerk_ratio.max(r.max_joint_jerk_ratio);
+        if r.max_joint_jerk_ratio > m.max_joint_jerk_ratio {
+            m.max_joint_jerk_ratio = r.max_joint_jerk_ratio;
+            m.worst_jerk_t = r.worst_jerk_t;
+        }
         m.max_cart_jerk_ratio = m.max_cart_jerk_ratio.max(r.max_cart_jerk_ratio);
         if r.max_path_deviation_mm > m.max_path_deviation_mm {
             m.max_path_deviation_mm = r.max_path_deviation_mm;
@@ -359,7 +362,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         );
         if args.verify {
             println!(
-                "verify: {} samples, deviation {:.4} mm (line {}), feed {:.6}, joint v {:.6} a {:.6} j {:.4}, TCP a {:.6} j {:.4}, FK failures {}",
+                "verify: {} samples, deviation {:.4} mm (line {}), feed {:.6}, joint v {:.6} a {:.6} j {:.4} (at {:.3} s), TCP a {:.6} j {:.4}, FK failures {}",
                 r.samples,
                 r.max_path_deviation_mm,
                 r.worst_deviation_line,
@@ -367,6 +370,7 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
                 r.max_joint_velocity_ratio,
                 r.max_joint_accel_ratio,
                 r.max_joint_jerk_ratio,
+                r.worst_jerk_t,
                 r.max_cart_accel_ratio,
                 r.max_cart_jerk_ratio,
                 r.fk_failures
