@@ -843,10 +843,25 @@ impl<'k> Planner<'k> {
         // the caps still lower K_i, and a repair's re-solve must see them), then those each
         // repair lowered.
         let mut dirty = eroded;
+        // The acceleration scales a repair round lowered, with their old values.
+        let mut weakened: Vec<(usize, f64)> = Vec::new();
         loop {
             if resolve {
                 self.topp
                     .resolve(&self.grid[w0..], variant, self.x0, dirty.clone(), n);
+                if self.topp.forced && !weakened.is_empty() {
+                    // Weaker braking left the committed start unable to stop in time (tiger.nc
+                    // under servo-rate TCP jerk repairs: a forced stop, joint jerk 21×): the
+                    // round keeps its lowered caps and gives its lowered accelerations back.
+                    for &(i, a) in &weakened {
+                        self.grid[w0 + i].a_scale = a;
+                    }
+                    let lo = weakened.iter().map(|w| w.0).min().unwrap_or(0);
+                    let hi = weakened.iter().map(|w| w.0).max().unwrap_or(0) + 1;
+                    self.topp
+                        .resolve(&self.grid[w0..], variant, self.x0, lo..hi, n);
+                }
+                weakened.clear();
                 dirty = n..0;
             }
             resolve = true;
@@ -1052,6 +1067,7 @@ impl<'k> Planner<'k> {
                                 dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                                 p.x_repair = p.x_repair.min(self.topp.x[i] * f).max(floor(p));
                                 if b.jerk && 2 * round > self.cfg.max_repairs {
+                                    weakened.push((i, p.a_scale));
                                     p.a_scale = (p.a_scale * 0.8).max(0.05);
                                 }
                             }

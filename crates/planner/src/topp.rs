@@ -333,6 +333,11 @@ pub(crate) struct Topp {
     pub x: Vec<f64>,
     /// s̈ on each interval.
     pub u: Vec<f64>,
+    /// The last forward pass had to leave the rows (a stop ahead that x_i could not brake
+    /// for, or rows with no u at x_i): a raw s̈ beyond the limits, a jerk step after the
+    /// filter. Never on a fresh envelope; a repair that weakens the braking near a window's
+    /// committed start can cause it (`Planner::plan_window` undoes such a repair).
+    pub forced: bool,
 }
 
 impl Topp {
@@ -602,6 +607,7 @@ impl Topp {
         // a new window's dip hold or repair put behind it) decelerates back into the
         // controllable sets as hard as the acceleration rows allow, below.
         self.x[0] = if grid[0].stop { 0.0 } else { x0.max(0.0) };
+        self.forced = false;
         for i in f0..(n - 1).min(end) {
             let (p, q) = (&grid[i], &grid[i + 1]);
             let delta = q.s - p.s;
@@ -630,13 +636,22 @@ impl Topp {
                     // head for K_i+1 as fast as they allow, and only a stop ahead forces the
                     // rest.
                     let want = (h1 - xi) / (2.0 * delta);
+                    // Forced: beyond the rows by more than rounding (a time-optimal stop brakes
+                    // at their edge and lands here by a last-bit excess).
+                    let slack = 1e-6 * lo_r.abs().max(hi_r.abs());
                     let u = if lo_r <= hi_r {
                         want.max(lo_r).min(hi_r)
                     } else {
+                        self.forced |= lo_r > hi_r + slack;
                         0.5 * (lo + hi)
                     };
                     let xn = (xi + 2.0 * delta * u).max(0.0);
-                    if q.stop { 0.0 } else { xn }
+                    if q.stop {
+                        self.forced |= -xi / (2.0 * delta) < lo_r - slack;
+                        0.0
+                    } else {
+                        xn
+                    }
                 };
                 self.u[i] = (xn - xi) / (2.0 * delta);
                 self.x[i + 1] = xn;
@@ -762,6 +777,25 @@ mod tests {
             );
             assert!(t.u.iter().all(|u| u.abs() <= 1000.0 * (1.0 + 1e-12)));
         }
+    }
+
+    /// A start at speed that the rows can brake to the stop ahead is not forced; the same start
+    /// with the braking at a tenth (a repair's lowered `a_scale`) is, and says so.
+    #[test]
+    fn a_stop_out_of_braking_reach_is_reported() {
+        let variant = Variant::Envelope { v: 1.0, a: 1.0 };
+        // 10 mm to a stop at 1000 mm/s²: 100 mm/s needs 5 mm, 10 mm at 100 mm/s².
+        let mut g = line(100, 10.0, 100.0, 1000.0);
+        g[0].stop = false;
+        let mut t = Topp::default();
+        t.solve(&g, variant, 100.0 * 100.0);
+        assert!(!t.forced);
+        assert!(t.u.iter().all(|u| u.abs() <= 1000.0 * (1.0 + 1e-9)));
+        for p in &mut g {
+            p.a_scale = 0.1;
+        }
+        t.solve(&g, variant, 100.0 * 100.0);
+        assert!(t.forced);
     }
 
     /// 60 mm whose Cartesian rows vary along it, with stops at both ends and in the middle.
