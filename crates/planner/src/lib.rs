@@ -94,6 +94,10 @@
 //!   31 % more instructions). Velocities making the pieces C² (the cubic spline's through
 //!   the knots) brought DXF473 to 1.1 but crossed the feed by 0.14 % at micro-blends
 //!   crossed within a few knots, where no spline through 2 ms knots is smooth; not kept.
+//!   Checking it like the joints' (their third differences mapped through (∂q/∂χ)⁻¹ at each
+//!   knot, added to the knots' own TCP jerk) held it at ≤ 1.011 on DXF473 and LHchips4, but
+//!   took 1.9× the instructions (a Jacobian per knot) and left 7 knots of tiger.nc at 1.03
+//!   unrepaired; not kept either.
 //!
 //! Rejected: Cartesian planning derated by one global factor so that no slider exceeds its
 //! limit (LinuxCNC with non-trivial kinematics today). It runs the whole program at its worst
