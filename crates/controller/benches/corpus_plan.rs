@@ -125,12 +125,16 @@ fn benches(c: &mut Criterion) {
         figures: true,
         ..controller
     };
-    let programs: Vec<Loaded> = PROGRAMS.iter().map(|n| load(&m, &dir, n)).collect();
     println!(
         "{:<48} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}",
         "program", "blocks", "program s", "µs/block", "p99 µs", "RTF", "RTF+fig"
     );
-    for p in &programs {
+    // Each program is interpreted just before it is measured and dropped after, as
+    // `hexaglide plan` holds one: with all six loaded up front, the first one measured
+    // (la_peinture) planned at 1 575–1 741× against 2 418× when measured last, the others
+    // unchanged.
+    for name in PROGRAMS {
+        let p = &load(&m, &dir, name);
         let mut pushes = Vec::with_capacity(p.blocks + 1);
         let duration = plan(&m, &p.steps, &lim, &controller, |t| pushes.push(t));
         // The real-time factors from the median of PASSES planning times each (this machine is
@@ -163,7 +167,8 @@ fn benches(c: &mut Criterion) {
     }
     let mut g = c.benchmark_group("corpus_plan");
     g.sample_size(10);
-    for p in &programs {
+    for name in PROGRAMS {
+        let p = load(&m, &dir, name);
         g.bench_function(p.name, |b| {
             b.iter(|| black_box(plan(&m, &p.steps, &lim, &controller, |_| {})))
         });
