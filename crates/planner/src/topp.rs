@@ -335,8 +335,8 @@ pub(crate) struct Topp {
     pub u: Vec<f64>,
     /// The last forward pass had to leave the rows (a stop ahead that x_i could not brake
     /// for, or rows with no u at x_i): a raw s̈ beyond the limits, a jerk step after the
-    /// filter. Never on a fresh envelope; a repair that weakens the braking near a window's
-    /// committed start can cause it (`Planner::plan_window` undoes such a repair).
+    /// filter. A repair that weakens the braking near a window's committed start can cause
+    /// it (`Planner::plan_window` undoes such a repair).
     pub forced: bool,
 }
 
