@@ -83,7 +83,8 @@ impl Totals {
         m.max_joint_accel_ratio = m.max_joint_accel_ratio.max(r.max_joint_accel_ratio);
         if r.max_joint_jerk_ratio > m.max_joint_jerk_ratio {
             m.max_joint_jerk_ratio = r.max_joint_jerk_ratio;
-            m.worst_jerk_t = r.worst_jerk_t;
+            // A section's times start at its own first knot; the program's at its first.
+            m.worst_jerk_t = self.t0 + r.worst_jerk_t;
         }
         m.max_cart_jerk_ratio = m.max_cart_jerk_ratio.max(r.max_cart_jerk_ratio);
         if r.max_path_deviation_mm > m.max_path_deviation_mm {
