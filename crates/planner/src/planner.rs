@@ -852,8 +852,9 @@ impl<'k> Planner<'k> {
                 if self.topp.forced && !weakened.is_empty() {
                     // Weaker braking left the committed start unable to stop in time (tiger.nc
                     // under servo-rate TCP jerk repairs: a forced stop, joint jerk 21×): the
-                    // round keeps its lowered caps and gives its lowered accelerations back.
-                    for &(i, a) in &weakened {
+                    // round keeps its lowered caps and gives its lowered accelerations back
+                    // (latest first: a point two failing knots lowered gets its first value).
+                    for &(i, a) in weakened.iter().rev() {
                         self.grid[w0 + i].a_scale = a;
                     }
                     let lo = weakened.iter().map(|w| w.0).min().unwrap_or(0);
