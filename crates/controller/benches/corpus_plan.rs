@@ -1,8 +1,8 @@
 //! Criterion benchmarks of the planner on large CAM programs of the shared corpus
 //! (`../shared/corpus`, read at run time, never copied), each interpreted once just before it
-//! is measured so that only planning is timed: the default machine, moves in, knots out, as the controller runs
-//! it (`Config::figures` off) and as `hexaglide plan` runs it (the bound and the derated
-//! baseline on). Before criterion's runs, one instrumented pass per program prints the µs per
+//! is measured so that only planning is timed: the default machine, moves in, knots out, as
+//! the controller runs it (`Config::figures` off) and as `hexaglide plan` runs it (the bound
+//! and the derated baseline on). Before criterion's runs, one instrumented pass per program prints the µs per
 //! block (mean and p99, each `Planner::push` timed alone), and five more per configuration the
 //! real-time factor (program seconds per median planning second, one core). Without the corpus
 //! it prints a notice and measures nothing. `cargo bench -p controller --bench corpus_plan`.

@@ -196,13 +196,8 @@ impl<'k> Verifier<'k> {
             r.max_cart_accel_ratio = r.max_cart_accel_ratio.max(a.amax() / self.lim.cart_accel);
         }
         if n == 4 {
-            let (p0, p1, p2, p3) = (
-                self.hist[0].1,
-                self.hist[1].1,
-                self.hist[2].1,
-                self.hist[3].1,
-            );
-            let jp = (p3 - p2 * 3.0 + p1 * 3.0 - p0) / (h * h * h);
+            let d3p = self.hist[3].1 - self.hist[2].1 * 3.0 + self.hist[1].1 * 3.0 - self.hist[0].1;
+            let jp = d3p / (h * h * h);
             r.max_cart_jerk_ratio = r.max_cart_jerk_ratio.max(jp.amax() / self.lim.cart_jerk);
             let d3 = self.hist[3].0 - self.hist[2].0 * 3.0 + self.hist[1].0 * 3.0 - self.hist[0].0;
             for j in 0..6 {
