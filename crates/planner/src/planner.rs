@@ -63,11 +63,27 @@ const EARLY_STOPS: usize = 2;
 /// Share of a jerk limit given to the pure geometric term q‴·ṡ³ when capping speed (the
 /// rest is for the filter's s⃛ and s̈ terms; the knot checks repair what the sum exceeds).
 /// 0.5 against 0.3 on the 52 corpus programs: 2.1 % less time per program (geometric mean;
-/// corner-dense programs 6–13 %), tiger and tball-pocket 2–3 % slower, no limit broken; 0.7
-/// gained more on corners but repaired 25 % more windows of la_peinture. With the envelope at
-/// half the acceleration (`Config::accel_share`), 0.6 and 0.7 gained 0.2 and 0.4 % on the 74
-/// corpus programs but let the feed reach 1.00004 and 1.00017 of its limit: kept at 0.5.
-const GEOMETRIC_JERK_SHARE: f64 = 0.5;
+/// corner-dense programs 6–13 %), tiger and tball-pocket 2–3 % slower, no limit broken. Where
+/// the speed sits at such a cap for long (a small arc: |p‴| = 1/R², so ṡ ≤ (share·J·R²)^⅓)
+/// the profile is flat and the filter adds nothing, so a larger share is nearly free there.
+/// With the envelope at half the acceleration (`Config::accel_share`) and blends capped at
+/// `BLEND_FEED_SHARE` of the feed, on the 74 corpus programs: 0.7 took 0.5 % less time than
+/// 0.5 (communicator.nc 0.79 → 0.82 efficiency, bear.nc and headrough.nc −5…−6 %, the stress
+/// tests −5…−9 %); 0.85 left 4 knots of LHchips4 unrepaired. Without the blend cap, 0.6 and
+/// 0.7 let the feed reach 1.00004 and 1.00017 of its limit (the Hermite pieces over a
+/// micro-blend, below).
+const GEOMETRIC_JERK_SHARE: f64 = 0.7;
+/// Share of the programmed feed a corner blend's grid points cap the speed at. A blend's |p′|
+/// varies between its grid points, so knots there crossed the cap (each such knot cost a
+/// repair that lowered the stretch around it); and a micro-blend crossed at the feed in a few
+/// knots (a plunge at F30 turning into a cut, 10 µm of blend, |p‴| ≈ 3·10⁵ mm⁻²) is where the
+/// joints' Hermite pieces between knots run up to 0.12 % faster than the knots themselves.
+/// Measured with `GEOMETRIC_JERK_SHARE` at 0.5: 0.997 took 0.96 % less time on the 74 corpus
+/// programs (cameo.nc −2.6 %, 1 543 → 1 400 repair rounds; eagle −0.6 %), and on cameo.nc
+/// 0.998 and 0.999 were within 0.05 % of each other, 0.9995 0.1 % and 0.9999 1.1 % slower.
+/// At 0.7, `verify`'s feed on DXF473: 1.00017 without the cap, 0.99921 at 0.999, 0.99902 at
+/// 0.998.
+const BLEND_FEED_SHARE: f64 = 0.998;
 /// Tolerance of the knots' feed check on the margin-scaled feed: the profile cruises at that
 /// cap, and a blend's |p′| between the samples of its speed bound exceeds the bound by up to
 /// 2·10⁻⁷ (each such knot cost a repair that lowered the stretch by 15 %); the margin keeps
@@ -570,7 +586,12 @@ impl<'k> Planner<'k> {
             _ => jet.d1.fixed_rows::<3>(0).norm(),
         };
         if p1 > 0.0 {
-            x_cart = x_cart.min((seg.feed / p1).powi(2));
+            let f = if seg.kind == SegmentKind::Blend {
+                BLEND_FEED_SHARE
+            } else {
+                1.0
+            };
+            x_cart = x_cart.min((f * seg.feed / p1).powi(2));
         }
         let w1 = jet.d1.fixed_rows::<3>(3).norm();
         if w1 > 0.0 && seg.ang_feed.is_finite() {
