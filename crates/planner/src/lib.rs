@@ -57,14 +57,16 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.92 and 53 of them reach 0.80
-//!   (0.90 and 46 with the envelope at the full acceleration and T = 2A/J; on the 52 measured
-//!   earlier, 0.81 before arc blending and 0.87 before repairs were confined to the stretch
-//!   they fix). Arc joins are blended: 0.81 → 0.87 (`communicator.nc`, 4 335 arcs, 0.49 →
-//!   0.70, 0.79 at k = 0.5; `birthday.nc` 0.62 → 0.87; `Alien.tap`, arcs with 0.3 µm moves
-//!   between them, 0.85 → 0.95). A corner or a curvature step within 0.01 mm still caps
+//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.94 and 54 of them reach 0.80
+//!   (0.92 and 53 with half the jerk limit for the geometric term and no feed share on
+//!   blends, `planner.rs`; 0.90 and 46 with the envelope at the full acceleration and
+//!   T = 2A/J; on the 52 measured earlier, 0.81 before arc blending and 0.87 before repairs
+//!   were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
+//!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5, 0.82 with the geometric
+//!   share at 0.7; `birthday.nc` 0.62 → 0.87; `Alien.tap`, arcs with 0.3 µm moves between
+//!   them, 0.85 → 0.95). A corner or a curvature step within 0.01 mm still caps
 //!   the speed under the jerk limit: a serpentine of tangent half-circles R2 flips the
-//!   centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and runs at 0.67
+//!   centripetal acceleration by 2 500 mm/s² at 50 mm/s within a 2 mm ramp and runs at 0.70
 //!   of the jerk-free bound (`tests/programs.rs`). Unblended joins (`G64 P0`) keep the cap
 //!   at which the step of q″·ṡ² is ≤ J × servo period. A 90° corner between a plunge and an
 //!   arc is blended like a line corner, at a crawl (notes-planning.md §6), and can take a
@@ -74,9 +76,9 @@
 //!   the test's 0.25 mm sine, 0.95–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
 //!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip
 //!   of the geometric-jerk cap at every vertex, held for T by `topp::erode`). What stays far
-//!   from the bound are programs of real corners: a 3-D relief raster (0.34) turns 5–30° every
+//!   from the bound are programs of real corners: a 3-D relief raster (0.36) turns 5–30° every
 //!   0.3–0.8 mm, too sharp to fit within 0.01 mm, and each blended corner caps the speed at
-//!   (0.5·J/|p‴|)^⅓ (10–50 mm/s there; the jerk-free bound takes it at the centripetal limit,
+//!   (0.7·J/|p‴|)^⅓ (10–50 mm/s there; the jerk-free bound takes it at the centripetal limit,
 //!   ~70 mm/s), then holds that dip for T; a laser raster (0.72) stops or reverses at the end
 //!   of every row, and a jerk-limited stop from 100 mm/s costs at least 2·(2√(v/J) − v/A) ≈
 //!   0.11 s more than a jerk-free one (J = 50 000, A = 3 000) — the filter's cost, T + the
@@ -89,11 +91,12 @@
 //!   programs and nowhere in the knots' accelerations; now ≤ 1.01 on every corpus program
 //!   measured). Cartesian jerk is checked at the knots only: `verify` reports it at the servo
 //!   period too (`VerifyReport::max_cart_jerk_ratio`), where the joints' C¹ Hermite pieces
-//!   step in acceleration at every knot and third differences see each step as jerk: ≤ 1.04
-//!   on the test programs, up to 2.6× on the corpus (DXF473; 1.0 with knots every 1 ms, at
-//!   31 % more instructions). Velocities making the pieces C² (the cubic spline's through
-//!   the knots) brought DXF473 to 1.1 but crossed the feed by 0.14 % at micro-blends
-//!   crossed within a few knots, where no spline through 2 ms knots is smooth; not kept.
+//!   step in acceleration at every knot and third differences see each step as jerk: ≤ 1.17
+//!   on the test programs (the pass at the workspace edge), up to 2.4× on the corpus (bear,
+//!   DXF473; bear 1.0 with knots every 1 ms, at 31 % more instructions). Velocities making
+//!   the pieces C² (the cubic spline's through the knots) brought DXF473 to 1.1 but crossed
+//!   the feed by 0.14 % at micro-blends crossed within a few knots, where no spline through
+//!   2 ms knots is smooth; not kept.
 //!   Checking it like the joints' (their third differences mapped through (∂q/∂χ)⁻¹ at each
 //!   knot, added to the knots' own TCP jerk) held it at ≤ 1.011 on DXF473 and LHchips4, but
 //!   took 1.9× the instructions (a Jacobian per knot) and left 7 knots of tiger.nc at 1.03

@@ -73,7 +73,8 @@ const EARLY_STOPS: usize = 2;
 /// 0.7 let the feed reach 1.00004 and 1.00017 of its limit (the Hermite pieces over a
 /// micro-blend, below).
 const GEOMETRIC_JERK_SHARE: f64 = 0.7;
-/// Share of the programmed feed a corner blend's grid points cap the speed at. A blend's |p′|
+/// Share of the programmed feed a corner blend's grid points cap the envelope at (the bound
+/// keeps the exact feed). A blend's |p′|
 /// varies between its grid points, so knots there crossed the cap (each such knot cost a
 /// repair that lowered the stretch around it); and a micro-blend crossed at the feed in a few
 /// knots (a plunge at F30 turning into a cut, 10 µm of blend, |p‴| ≈ 3·10⁵ mm⁻²) is where the
@@ -82,7 +83,9 @@ const GEOMETRIC_JERK_SHARE: f64 = 0.7;
 /// programs (cameo.nc −2.6 %, 1 543 → 1 400 repair rounds; eagle −0.6 %), and on cameo.nc
 /// 0.998 and 0.999 were within 0.05 % of each other, 0.9995 0.1 % and 0.9999 1.1 % slower.
 /// At 0.7, `verify`'s feed on DXF473: 1.00017 without the cap, 0.99921 at 0.999, 0.99902 at
-/// 0.998.
+/// 0.998. Those runs capped the bound too; the envelope alone (as here), with the share at
+/// 0.7: the 74 programs 1.5 % faster than with neither change, repair rounds 10 066 → 6 146
+/// (cameo.nc 1 543 → 225), the feed at most 0.99905 of its limit.
 const BLEND_FEED_SHARE: f64 = 0.998;
 /// Tolerance of the knots' feed check on the margin-scaled feed: the profile cruises at that
 /// cap, and a blend's |p′| between the samples of its speed bound exceeds the bound by up to
@@ -586,12 +589,7 @@ impl<'k> Planner<'k> {
             _ => jet.d1.fixed_rows::<3>(0).norm(),
         };
         if p1 > 0.0 {
-            let f = if seg.kind == SegmentKind::Blend {
-                BLEND_FEED_SHARE
-            } else {
-                1.0
-            };
-            x_cart = x_cart.min((f * seg.feed / p1).powi(2));
+            x_cart = x_cart.min((seg.feed / p1).powi(2));
         }
         let w1 = jet.d1.fixed_rows::<3>(3).norm();
         if w1 > 0.0 && seg.ang_feed.is_finite() {
@@ -604,7 +602,12 @@ impl<'k> Planner<'k> {
             x_cart,
             x_joint,
             x_jerk,
-            x_repair: f64::INFINITY,
+            // The envelope's own cap (the bound keeps the exact feed).
+            x_repair: if seg.kind == SegmentKind::Blend {
+                x_cart * (BLEND_FEED_SHARE * BLEND_FEED_SHARE)
+            } else {
+                f64::INFINITY
+            },
             x_erode: f64::INFINITY,
             a_scale: 1.0,
             stop: false,

@@ -47,7 +47,8 @@ pub(crate) struct GridPoint {
     pub x_joint: f64,
     /// Jerk-derived caps on x (geometric jerk, curvature steps).
     pub x_jerk: f64,
-    /// Caps added by the profile repair.
+    /// Caps of the envelope only: a blend's share of the feed, then those the profile repair
+    /// adds.
     pub x_repair: f64,
     /// Caps from the dip erosion of this window (already include the margin).
     pub x_erode: f64,
