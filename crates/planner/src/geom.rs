@@ -1,18 +1,22 @@
 //! Path primitives of the TCP pose χ = [x, y, z, α, β, γ] and their derivatives in the path
-//! parameter σ: lines, helices (arcs are helices of zero pitch), G2 corner blends (quartic
-//! between lines, quintic next to arcs) and the cubic pieces of fitted splines.
+//! parameter σ: lines, helices (arcs are helices of zero pitch), G2 corner blends (piecewise
+//! cubic between lines, quintic next to arcs) and the cubic pieces of fitted splines.
 //!
 //! Owns the closed-form jets (χ, χ′, χ″, χ‴) of each primitive and the TCP → platform map of
 //! a jet for a tool of length L: P = T + R(θ)·[0, 0, L], P′ = T′ + R′·e_z·L, … (DESIGN.md §2).
 //! Does not know feeds, limits or time. σ is arc length for lines and helices and a scaled
-//! Bézier parameter for blends; nothing downstream needs |p′| = 1.
+//! parameter for blends; nothing downstream needs |p′| = 1.
 //!
-//! Blend: the quartic Bézier with control points χ_c − d·u₁, χ_c − d/2·u₁, χ_c,
-//! χ_c + d/2·u₂, χ_c + d·u₂ (χ_c the corner, u₁, u₂ the 6-D line directions per unit σ).
-//! Three collinear control points at each end make the curvature zero there, so the blend
-//! joins its lines with continuous χ′ and χ″ (G2, in position *and* orientation), and with
-//! σ = 2d·t its χ′ equals the lines' exactly. Its midpoint is χ_c + 3d/16·(u₂ − u₁), the
-//! farthest point from the corner, which sizes d for a tolerance ε.
+//! Blend between lines (`Shape::Corner`): on σ ∈ [0, 2d], χ‴ = +(u₂ − u₁)/d² on the first half
+//! and −(u₂ − u₁)/d² on the second (χ_c the corner, u₁, u₂ the 6-D line directions per unit
+//! σ), so χ″ is a triangle from 0 up to (u₂ − u₁)/d and back: the blend joins its lines at
+//! χ_c − d·u₁ and χ_c + d·u₂ with continuous χ′ and χ″ (G2, in position *and* orientation),
+//! and its χ′ equals the lines' there exactly. Its midpoint is χ_c + d/6·(u₂ − u₁), the
+//! farthest point from the corner, which sizes d for a tolerance ε. Bang-bang in χ‴, it has
+//! the least peak |χ‴| (the geometric jerk at a given speed, which caps a corner's speed) of
+//! the G2 blends between the same cuts: the quartic Bézier used before (control points
+//! χ_c − d·u₁, χ_c − d/2·u₁, χ_c, χ_c + d/2·u₂, χ_c + d·u₂) peaks at 1.5× that, and 1.9×
+//! within the same tolerance.
 //!
 //! Blend next to an arc: the quintic Hermite interpolant in σ of the jets (χ, χ′, χ″) at the
 //! two cut points, one on each neighbour, so it joins both with continuous χ′ and χ″ (G2)
@@ -54,8 +58,16 @@ pub(crate) enum Shape {
         a0: Vec3,
         da: Vec3,
     },
-    /// Quartic Bézier with control points `p`, t = σ·inv_len.
-    Bezier { p: [V6; 5], inv_len: f64 },
+    /// A corner blend of two lines with unit-σ directions `u1`, `u2` meeting at `c`, on
+    /// σ ∈ [0, 2d]: χ‴ = ±(u2 − u1)/d² (+ on the first half, − on the second), so χ″ rises
+    /// linearly from 0 to (u2 − u1)/d at σ = d and falls back, and χ′ turns from u1 to u2.
+    /// It starts at c − d·u1, ends at c + d·u2 and passes c + d·(u2 − u1)/6 midway. Of the C²
+    /// blends spanning the same two cuts it has the least peak |χ‴|, the geometric jerk at a
+    /// given speed (bang-bang in χ‴): 1/1.5 of the quartic Bézier's with control points
+    /// c − d·u1, c − d·u1/2, c, c + d·u2/2, c + d·u2 (used before), whose χ‴ falls linearly
+    /// from +1.5·(u2 − u1)/d² to −1.5·(u2 − u1)/d², and 1/1.9 of it within the same
+    /// tolerance (its midpoint deviation is 3d/16·|u2 − u1|).
+    Corner { c: V6, u1: V6, u2: V6, d: f64 },
     /// χ(σ) = c₀ + c₁σ + c₂σ² + c₃σ³: one piece of a fitted cubic B-spline (`fit.rs`), and
     /// an upper bound of its TCP speed |p′| (`fit::Piece::speed`), which its feed cap uses.
     Cubic { c: [V6; 4], speed: f64 },
@@ -124,32 +136,24 @@ impl Shape {
                 d2: c[2] * 2.0 + (c[3] * 6.0 + (c[4] * 12.0 + c[5] * (20.0 * s)) * s) * s,
                 d3: c[3] * 6.0 + (c[4] * 24.0 + c[5] * (60.0 * s)) * s,
             },
-            Shape::Bezier { p, inv_len } => {
-                let t = (s * inv_len).clamp(0.0, 1.0);
-                let m = 1.0 - t;
-                // Bernstein forms of B, B′, B″, B‴ (differences of control points).
-                let b4 = [
-                    m * m * m * m,
-                    4.0 * m * m * m * t,
-                    6.0 * m * m * t * t,
-                    4.0 * m * t * t * t,
-                    t * t * t * t,
-                ];
-                let x = p[0] * b4[0] + p[1] * b4[1] + p[2] * b4[2] + p[3] * b4[3] + p[4] * b4[4];
-                let d: [V6; 4] = core::array::from_fn(|i| p[i + 1] - p[i]);
-                let b3 = [m * m * m, 3.0 * m * m * t, 3.0 * m * t * t, t * t * t];
-                let d1 = (d[0] * b3[0] + d[1] * b3[1] + d[2] * b3[2] + d[3] * b3[3]) * 4.0;
-                let dd: [V6; 3] = core::array::from_fn(|i| d[i + 1] - d[i]);
-                let b2 = [m * m, 2.0 * m * t, t * t];
-                let d2 = (dd[0] * b2[0] + dd[1] * b2[1] + dd[2] * b2[2]) * 12.0;
-                let ddd: [V6; 2] = core::array::from_fn(|i| dd[i + 1] - dd[i]);
-                let d3 = (ddd[0] * m + ddd[1] * t) * 24.0;
-                let l = inv_len;
-                Jet {
-                    x,
-                    d1: d1 * l,
-                    d2: d2 * (l * l),
-                    d3: d3 * (l * l * l),
+            Shape::Corner { c, u1, u2, d } => {
+                let du = u2 - u1;
+                let k = 1.0 / (d * d);
+                if s <= d {
+                    Jet {
+                        x: c + u1 * (s - d) + du * (s * s * s * k / 6.0),
+                        d1: u1 + du * (0.5 * s * s * k),
+                        d2: du * (s * k),
+                        d3: du * k,
+                    }
+                } else {
+                    let r = (2.0 * d - s).max(0.0);
+                    Jet {
+                        x: c + u2 * (d - r) + du * (r * r * r * k / 6.0),
+                        d1: u2 - du * (0.5 * r * r * k),
+                        d2: du * (r * k),
+                        d3: du * -k,
+                    }
                 }
             }
         }
@@ -317,29 +321,39 @@ mod tests {
     }
 
     #[test]
-    fn bezier_jet_matches_finite_differences_and_joins_g2() {
+    fn corner_jet_matches_finite_differences_and_joins_g2() {
         let c = V6::new(0.0, 0.0, -500.0, 0.1, 0.0, 0.0);
         let u1 = V6::new(1.0, 0.0, 0.0, 0.001, 0.0, 0.0);
         let u2 = V6::new(0.0, 1.0, 0.0, 0.0, -0.002, 0.0);
         let d = 2.0;
-        let p = [
-            c - u1 * d,
-            c - u1 * (d / 2.0),
-            c,
-            c + u2 * (d / 2.0),
-            c + u2 * d,
-        ];
-        let shape = Shape::Bezier {
-            p,
-            inv_len: 1.0 / (2.0 * d),
-        };
-        check_jet(&shape, 2.0 * d);
+        let shape = Shape::Corner { c, u1, u2, d };
+        // Each half is one cubic; the jet is checked on both, away from the middle where χ‴
+        // changes sign.
+        check_jet(&shape, 0.9 * d);
         let start = shape.eval(0.0);
         let end = shape.eval(2.0 * d);
+        assert!((start.x - (c - u1 * d)).amax() < 1e-12 && (end.x - (c + u2 * d)).amax() < 1e-12);
         assert!((start.d1 - u1).amax() < 1e-12 && start.d2.amax() < 1e-12);
         assert!((end.d1 - u2).amax() < 1e-12 && end.d2.amax() < 1e-12);
-        let mid = shape.eval(d).x;
-        assert!((mid - (c + (u2 - u1) * (3.0 * d / 16.0))).amax() < 1e-12);
+        // The halves meet in χ, χ′ and χ″ (C²); χ‴ is ±(u2 − u1)/d² on them.
+        let (l, r) = (shape.eval(d), shape.eval(d + 1e-12));
+        assert!((l.x - r.x).amax() < 1e-9 && (l.d1 - r.d1).amax() < 1e-9);
+        assert!((l.d2 - r.d2).amax() < 1e-9);
+        assert!((l.d3 - (u2 - u1) / (d * d)).amax() < 1e-12);
+        assert!((r.d3 + (u2 - u1) / (d * d)).amax() < 1e-12);
+        assert!((l.x - (c + (u2 - u1) * (d / 6.0))).amax() < 1e-12);
+        // The second half mirrors the first: χ(2d − σ) − χ(σ) = (u1 + u2)·(d − σ); and its
+        // jet matches finite differences too.
+        for k in 1..10 {
+            let sg = 0.1 * d * k as f64;
+            let (a, b) = (shape.eval(sg), shape.eval(2.0 * d - sg));
+            assert!((b.x - a.x - (u1 + u2) * (d - sg)).amax() < 1e-12);
+            let (s, h) = (d + sg, 1e-5);
+            let (m, o, p) = (shape.eval(s - h), shape.eval(s), shape.eval(s + h));
+            assert!(((p.x - m.x) / (2.0 * h) - o.d1).amax() < 1e-6);
+            assert!(((p.d1 - m.d1) / (2.0 * h) - o.d2).amax() < 1e-6);
+            assert!(((p.d2 - m.d2) / (2.0 * h) - o.d3).amax() < 1e-5);
+        }
     }
 
     fn helix() -> Shape {

@@ -9,8 +9,9 @@
 //!    curvature-continuous cubic B-spline within `G64 P` (control points on the polyline
 //!    resampled at equal arc length, clamped G2 onto its first and last line, every piece
 //!    checked against the chords; where a piece strays the run is split at the vertex);
-//!    remaining line–line corners get a G2 quartic Bézier in all six coordinates, sized by
-//!    `G64 P` and using at most half of either line; corners next to arcs and helices, and
+//!    remaining line–line corners get a G2 blend in all six coordinates, piecewise cubic
+//!    with χ‴ = ±(u₂ − u₁)/d² (the least peak geometric jerk), sized by `G64 P` and using at
+//!    most half of either line; corners next to arcs and helices, and
 //!    tangent joins where the curvature steps (line → tangent arc), get the quintic Hermite
 //!    of the two neighbours' jets (χ, χ′, χ″) at cut points d before and after the join,
 //!    stretched in σ so that |p′| ≤ 1 and shrunk until its sampled distance to the cut-away

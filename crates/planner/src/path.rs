@@ -4,8 +4,8 @@
 //! Owns the streaming stages that turn [`Move`]s into [`Segment`]s with a global path
 //! parameter s: the merger (a run of lines whose interior points stay within Q of the chord
 //! becomes one line, as LinuxCNC's naive-CAM detector), the fit of runs of short lines
-//! (`fit.rs`) and the blender. Line–line corners get a G2 quartic Bézier (`geom.rs`) sized so
-//! its midpoint stays within P of the corner; corners next to an arc, and tangent joins where
+//! (`fit.rs`) and the blender. Line–line corners get a G2 piecewise-cubic blend (`geom.rs`) sized
+//! so its midpoint stays within P of the corner; corners next to an arc, and tangent joins where
 //! the curvature steps (line → tangent arc), get a G2 quintic Hermite blend (`geom.rs`) shrunk
 //! until its sampled distance to the path it cuts off is within P. Every blend uses at most
 //! half of either neighbour. `G61`, non-tangent corners at rapids, and corners where no blend
@@ -706,38 +706,28 @@ impl PathBuilder {
             }
             return;
         }
-        // Blend size: midpoint deviation 3d/16·|u₂ − u₁| ≤ ε in position and in orientation
-        // (geom.rs), and d ≤ half of either line.
+        // Blend size: midpoint deviation d/6·|u₂ − u₁| ≤ ε in position and in orientation
+        // (`Shape::Corner`), and d ≤ half of either line.
         let du = u2 - u1;
         let dp = du.fixed_rows::<3>(0).norm();
         let da = du.fixed_rows::<3>(3).norm();
         let mut d = (prev.len * 0.5).min(next.len * 0.5);
         if dp > 0.0 {
-            d = d.min(16.0 * tol / (3.0 * dp));
+            d = d.min(6.0 * tol / dp);
         }
         if da > 0.0 {
-            d = d.min(16.0 * self.orientation_tolerance / (3.0 * da));
+            d = d.min(6.0 * self.orientation_tolerance / da);
         }
         if d <= 1e-9 {
             return self.emit_whole(prev, trim, Some(0.0), next);
         }
         self.emit(&prev, trim, prev.len - d, None);
         let c = prev.end;
-        let p = [
-            c - u1 * d,
-            c - u1 * (0.5 * d),
-            c,
-            c + u2 * (0.5 * d),
-            c + u2 * d,
-        ];
         let blend = Prim {
-            shape: Shape::Bezier {
-                p,
-                inv_len: 1.0 / (2.0 * d),
-            },
+            shape: Shape::Corner { c, u1, u2, d },
             kind: SegmentKind::Blend,
             len: 2.0 * d,
-            end: p[4],
+            end: c + u2 * d,
             feed: prev.feed.min(next.feed),
             ang_feed: prev.ang_feed.min(next.ang_feed),
             rapid: false,
@@ -777,7 +767,7 @@ impl PathBuilder {
         let da = du.fixed_rows::<3>(3).norm();
         let dk = (b.d2 - a.d2).fixed_rows::<3>(0).norm();
         let ot = self.orientation_tolerance;
-        // First guess: the quartic's midpoint rule for the turn (`geom.rs`), and for the
+        // First guess: a quartic corner's midpoint rule, 3d/16·|Δu|, for the turn, and for the
         // curvature step the quintic ramp's largest error, 0.0107·Δκ·d² (the interpolant of
         // ξ²·H(ξ) on [−1, 1] strays by at most 0.0215 of its end value).
         let mut d = (prev.len * 0.5).min(next.len * 0.5);

@@ -103,9 +103,9 @@ fn floor(p: &GridPoint) -> f64 {
 /// the default T). 0.01 mm cost twice the grid points on dense CAM for no measurable gain
 /// (same efficiency and limit ratios on the corpus programs).
 const FINE_STEP: f64 = 0.05;
-/// Fewest grid intervals of a blend (even, so the midpoint, where the blend's curvature
-/// peaks, is a grid point: its curvature t(1−t) is monotone on each half, so the rows at the
-/// interval ends bound it). 8 doubled the grid of dense CAM, whose path is all blends of
+/// Fewest grid intervals of a blend (even, so the midpoint, where the blend's χ″ peaks and its
+/// χ‴ changes sign, is a grid point: χ″ is linear on each half, so the rows at the interval
+/// ends bound it). 8 doubled the grid of dense CAM, whose path is all blends of
 /// small turns; corners turning more than ~6° keep 8.
 const BLEND_INTERVALS: usize = 4;
 
@@ -611,6 +611,7 @@ impl<'k> Planner<'k> {
             x_erode: f64::INFINITY,
             a_scale: 1.0,
             stop: false,
+            repaired: false,
             dwell: 0.0,
             line: seg.line,
         };
@@ -1076,6 +1077,7 @@ impl<'k> Planner<'k> {
                                 let p = &mut win[i];
                                 dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                                 p.x_repair = p.x_repair.min(x).max(floor(p));
+                                p.repaired = true;
                             }
                         }
                         // Anything else: lower the raw profile the filter averaged into this knot.
@@ -1091,6 +1093,7 @@ impl<'k> Planner<'k> {
                                 let p = &mut win[i];
                                 dirty = dirty.start.min(i)..dirty.end.max(i + 1);
                                 p.x_repair = p.x_repair.min(self.topp.x[i] * f).max(floor(p));
+                                p.repaired = true;
                                 if b.jerk && 2 * round > self.cfg.max_repairs {
                                     weakened.push((i, p.a_scale));
                                     p.a_scale = (p.a_scale * 0.8).max(0.05);

@@ -57,6 +57,8 @@ pub(crate) struct GridPoint {
     pub a_scale: f64,
     /// A stop here (x = 0), then a dwell of `dwell` s.
     pub stop: bool,
+    /// A repair lowered `x_repair` here (`erode` does not hold its dip).
+    pub repaired: bool,
     pub dwell: f64,
     /// Index of the grid point's source line (for errors/reports).
     pub line: u32,
@@ -701,6 +703,14 @@ pub(crate) fn erode(
         if !(xj > 0.0 && (dip || capped)) {
             continue;
         }
+        // A cap a repair lowered is the planner's own, and the knots of the window that set it
+        // passed with its dip unheld. Holding it in a later window that overlaps that one
+        // braked from the committed start harder than that window had verified, and the
+        // knots just after the commit, whose filter still averages committed raw profile,
+        // failed past repair (LHchips4: 7 knots, each repair lowering the same first point).
+        if grid[j].repaired {
+            continue;
+        }
         let r = 0.55 * xj.sqrt() * window;
         let sj = grid[j].s;
         let mut i = j;
@@ -752,6 +762,7 @@ mod tests {
                     x_joint: f64::INFINITY,
                     x_jerk: f64::INFINITY,
                     x_repair: f64::INFINITY,
+                    repaired: false,
                     x_erode: f64::INFINITY,
                     a_scale: 1.0,
                     stop: i == 0 || i == n,

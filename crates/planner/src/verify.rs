@@ -258,7 +258,7 @@ fn distance(shape: &Shape, len: f64, p: &Vec3) -> f64 {
             }
             (pos(0.5 * (a + b) / w) - p).norm().min(best.0)
         }
-        Shape::Bezier { .. } | Shape::Cubic { .. } | Shape::Quintic { .. } => {
+        Shape::Corner { .. } | Shape::Cubic { .. } | Shape::Quintic { .. } => {
             // Not a programmed primitive; a coarse scan for completeness.
             (0..=64)
                 .map(|i| (pos(len * i as f64 / 64.0) - p).norm())
