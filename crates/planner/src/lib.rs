@@ -59,8 +59,8 @@
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.94 and 54 of them reach 0.80
-//!   (0.92 and 53 with half the jerk limit for the geometric term and no feed share on
-//!   blends, `planner.rs`; 0.90 and 46 with the envelope at the full acceleration and
+//!   (0.92 and 53 with half the jerk limit for the geometric term, no feed share on blends
+//!   and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the envelope at the full acceleration and
 //!   T = 2A/J; on the 52 measured earlier, 0.81 before arc blending and 0.87 before repairs
 //!   were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
 //!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5, 0.82 with the geometric
@@ -77,7 +77,7 @@
 //!   the test's 0.25 mm sine, 0.95–0.99 on `examples/throughput.rs`; they were 0.63 and 0.69
 //!   with a blend at every chord corner, whose curvature bump 0 → κ → 0 per chord made a dip
 //!   of the geometric-jerk cap at every vertex, held for T by `topp::erode`). What stays far
-//!   from the bound are programs of real corners: a 3-D relief raster (0.36) turns 5–30° every
+//!   from the bound are programs of real corners: a 3-D relief raster (0.38) turns 5–30° every
 //!   0.3–0.8 mm, too sharp to fit within 0.01 mm, and each blended corner caps the speed at
 //!   (0.7·J/|p‴|)^⅓ (10–50 mm/s there; the jerk-free bound takes it at the centripetal limit,
 //!   ~70 mm/s), then holds that dip for T; a laser raster (0.72) stops or reverses at the end
@@ -92,9 +92,9 @@
 //!   programs and nowhere in the knots' accelerations; now ≤ 1.01 on every corpus program
 //!   measured). Cartesian jerk is checked at the knots only: `verify` reports it at the servo
 //!   period too (`VerifyReport::max_cart_jerk_ratio`), where the joints' C¹ Hermite pieces
-//!   step in acceleration at every knot and third differences see each step as jerk: ≤ 1.17
-//!   on the test programs (the pass at the workspace edge), up to 2.4× on the corpus (bear,
-//!   DXF473; bear 1.0 with knots every 1 ms, at 31 % more instructions). Velocities making
+//!   step in acceleration at every knot and third differences see each step as jerk: ≤ 1.02
+//!   on the test programs, up to 2.6× on the corpus (DXF473, bear; bear 1.0 with knots every
+//!   1 ms, at 31 % more instructions). Velocities making
 //!   the pieces C² (the cubic spline's through the knots) brought DXF473 to 1.1 but crossed
 //!   the feed by 0.14 % at micro-blends crossed within a few knots, where no spline through
 //!   2 ms knots is smooth; not kept.

@@ -39,8 +39,8 @@ pub struct VerifyReport {
     /// the FK positions). Reported, not held: the planner holds the TCP jerk at its knots
     /// (`Config::knot_period` apart), and the joints' cubic Hermite segments between them step
     /// in acceleration at every knot, which third differences at the servo period see as
-    /// jerk (up to 2.4× the limit on bear.nc with knots every 2 ms; 1.0 with knots every 1 ms,
-    /// which took 31 % more instructions). The joints' own servo-rate jerk is held
+    /// jerk (up to 2.6× the limit on DXF473 with knots every 2 ms; bear.nc 1.0 with knots
+    /// every 1 ms, which took 31 % more instructions). The joints' own servo-rate jerk is held
     /// (`max_joint_jerk_ratio`).
     pub max_cart_jerk_ratio: f64,
     /// Samples where forward kinematics failed.
