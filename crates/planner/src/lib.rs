@@ -92,7 +92,7 @@
 //!   programs and nowhere in the knots' accelerations; now ≤ 1.01 on every corpus program
 //!   measured). Cartesian jerk is checked at the knots only: `verify` reports it at the servo
 //!   period too (`VerifyReport::max_cart_jerk_ratio`), where the joints' C¹ Hermite pieces
-//!   step in acceleration at every knot and third differences see each step as jerk: ≤ 1.02
+//!   step in acceleration at every knot and third differences see each step as jerk: ≤ 1.14
 //!   on the test programs, up to 2.6× on the corpus (DXF473, bear; bear 1.0 with knots every
 //!   1 ms, at 31 % more instructions). Velocities making
 //!   the pieces C² (the cubic spline's through the knots) brought DXF473 to 1.1 but crossed

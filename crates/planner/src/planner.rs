@@ -74,6 +74,13 @@ const EARLY_STOPS: usize = 2;
 /// 0.7 let the feed reach 1.00004 and 1.00017 of its limit (the Hermite pieces over a
 /// micro-blend, below).
 const GEOMETRIC_JERK_SHARE: f64 = 0.7;
+/// The share of the TCP's jerk limit for the geometric term on a line corner's blend
+/// (`Shape::Corner`), whose |χ‴| is at its peak all along the blend, where the filter's s̈
+/// and s⃛ terms also peak (a quartic's was largest at its ends, where χ″ = 0). At 0.7 the
+/// corner-dense programs ran 2–3 % faster (bear.nc 517.7 s against 531.9 s) but la_peinture's
+/// first 30 000 lines took 275 repair rounds and 861 M instructions; at 0.6, 214 and 831 M
+/// (833 M with the quartic corners), the 74 corpus programs 0.09 % slower in all.
+const CORNER_JERK_SHARE: f64 = 0.6;
 /// Share of the programmed feed a corner blend's grid points cap the envelope at (the bound
 /// keeps the exact feed). A blend's |p′| varies between its grid points, so knots there
 /// crossed the cap (each such knot cost a repair that lowered the stretch around it); and a micro-blend crossed at the feed in a few
@@ -581,7 +588,12 @@ impl<'k> Planner<'k> {
             // Geometric jerk p‴·ṡ³ ≤ share·J (the filter bounds the p′·s⃛ term).
             let p3 = jet.d3[k].abs();
             if p3 > 0.0 {
-                x_jerk = x_jerk.min((GEOMETRIC_JERK_SHARE * l.cart_jerk / p3).cbrt().powi(2));
+                let share = if matches!(seg.shape, Shape::Corner { .. }) {
+                    CORNER_JERK_SHARE
+                } else {
+                    GEOMETRIC_JERK_SHARE
+                };
+                x_jerk = x_jerk.min((share * l.cart_jerk / p3).cbrt().powi(2));
             }
         }
         let p1 = match seg.shape {
