@@ -59,10 +59,10 @@
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.94 and 54 of them reach 0.80
-//!   (0.92 and 53 with half the jerk limit for the geometric term, no feed share on blends
-//!   and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the envelope at the full acceleration and
-//!   T = 2A/J; on the 52 measured earlier, 0.81 before arc blending and 0.87 before repairs
-//!   were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
+//!   (0.92 and 53 with half the jerk limit for the geometric term, no feed share on blends and
+//!   quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the envelope at the full
+//!   acceleration and T = 2A/J; on the 52 measured earlier, 0.81 before arc blending and 0.87
+//!   before repairs were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
 //!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5, 0.82 with the geometric
 //!   share at 0.7; `birthday.nc` 0.62 → 0.87; `Alien.tap`, arcs with 0.3 µm moves between
 //!   them, 0.85 → 0.95). A corner or a curvature step within 0.01 mm still caps

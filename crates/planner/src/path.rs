@@ -1,18 +1,18 @@
 //! From moves to path segments: `G64 Q` merging, spline fits of CAM chords, corner blending
 //! within `G64 P`, exact stops.
 //!
-//! Owns the streaming stages that turn [`Move`]s into [`Segment`]s with a global path
-//! parameter s: the merger (a run of lines whose interior points stay within Q of the chord
-//! becomes one line, as LinuxCNC's naive-CAM detector), the fit of runs of short lines
-//! (`fit.rs`) and the blender. Line–line corners get a G2 piecewise-cubic blend (`geom.rs`) sized
-//! so its midpoint stays within P of the corner; corners next to an arc, and tangent joins where
-//! the curvature steps (line → tangent arc), get a G2 quintic Hermite blend (`geom.rs`) shrunk
-//! until its sampled distance to the path it cuts off is within P. Every blend uses at most
-//! half of either neighbour. `G61`, non-tangent corners at rapids, and corners where no blend
-//! fits stop exactly; tangent joins pass without stopping, rapids included: a raster row of G1
-//! runs and G0 hops along one line is one motion whose feed cap changes, as in LinuxCNC's
-//! trajectory planner, which blends rapids under G64 too. Each stage holds at most one run or
-//! move, so memory does not grow with the program. Does not know limits or time.
+//! Owns the streaming stages that turn [`Move`]s into [`Segment`]s with a global path parameter
+//! s: the merger (a run of lines whose interior points stay within Q of the chord becomes one
+//! line, as LinuxCNC's naive-CAM detector), the fit of runs of short lines (`fit.rs`) and the
+//! blender. Line–line corners get a G2 piecewise-cubic blend (`geom.rs`) sized so its midpoint
+//! stays within P of the corner; corners next to an arc, and tangent joins where the curvature
+//! steps (line → tangent arc), get a G2 quintic Hermite blend (`geom.rs`) shrunk until its
+//! sampled distance to the path it cuts off is within P. Every blend uses at most half of
+//! either neighbour. `G61`, non-tangent corners at rapids, and corners where no blend fits stop
+//! exactly; tangent joins pass without stopping, rapids included: a raster row of G1 runs and
+//! G0 hops along one line is one motion whose feed cap changes, as in LinuxCNC's trajectory
+//! planner, which blends rapids under G64 too. Each stage holds at most one run or move, so
+//! memory does not grow with the program. Does not know limits or time.
 
 use std::collections::VecDeque;
 

@@ -67,12 +67,12 @@ const EARLY_STOPS: usize = 2;
 /// the speed sits at such a cap for long (a small arc: |p‴| = 1/R², so ṡ ≤ (share·J·R²)^⅓)
 /// the profile is flat and the filter adds nothing, so a larger share is nearly free there.
 /// With the envelope at half the acceleration (`Config::accel_share`) and blends capped at
-/// `BLEND_FEED_SHARE` of the feed, on the 74 corpus programs: 0.7 took 0.5 % less time than
-/// 0.5 (runs with the blend cap at 0.998 and 0.997; communicator.nc 0.79 → 0.82 efficiency,
-/// bear.nc and headrough.nc −5…−6 %, the stress tests −7…−9 %); 0.85 left 4 knots of
-/// LHchips4 unrepaired. Without the blend cap, 0.6 and
-/// 0.7 let the feed reach 1.00004 and 1.00017 of its limit (the Hermite pieces over a
-/// micro-blend, below).
+/// `BLEND_FEED_SHARE` of the feed, on the 74 corpus programs with the quartic corners used
+/// then: 0.7 took 0.5 % less time than 0.5 (runs with the blend cap at 0.998 and 0.997;
+/// communicator.nc 0.79 → 0.82 efficiency, bear.nc and headrough.nc −5…−6 %, the stress tests
+/// −7…−9 %); 0.85 left 4 knots of LHchips4 unrepaired. Without the blend cap, 0.6 and 0.7 let
+/// the feed reach 1.00004 and 1.00017 of its limit (the Hermite pieces over a micro-blend,
+/// below). Line corners have their own share, `CORNER_JERK_SHARE`.
 const GEOMETRIC_JERK_SHARE: f64 = 0.7;
 /// The share of the TCP's jerk limit for the geometric term on a line corner's blend
 /// (`Shape::Corner`), whose |χ‴| is at its peak all along the blend, where the filter's s̈
@@ -83,9 +83,10 @@ const GEOMETRIC_JERK_SHARE: f64 = 0.7;
 const CORNER_JERK_SHARE: f64 = 0.6;
 /// Share of the programmed feed a corner blend's grid points cap the envelope at (the bound
 /// keeps the exact feed). A blend's |p′| varies between its grid points, so knots there
-/// crossed the cap (each such knot cost a repair that lowered the stretch around it); and a micro-blend crossed at the feed in a few
-/// knots (a plunge at F30 turning into a cut, 10 µm of blend, |p‴| ≈ 3·10⁵ mm⁻²) is where the
-/// joints' Hermite pieces between knots run up to 0.12 % faster than the knots themselves.
+/// crossed the cap (each such knot cost a repair that lowered the stretch around it); and a
+/// micro-blend crossed at the feed in a few knots (a plunge at F30 turning into a cut, 10 µm
+/// of blend, |p‴| ≈ 3·10⁵ mm⁻²) is where the joints' Hermite pieces between knots run up to
+/// 0.12 % faster than the knots themselves.
 /// Measured with `GEOMETRIC_JERK_SHARE` at 0.5: 0.997 took 0.96 % less time on the 74 corpus
 /// programs (cameo.nc −2.6 %, 1 543 → 1 400 repair rounds; eagle −0.6 %), and on cameo.nc
 /// 0.998 and 0.999 were within 0.05 % of each other, 0.9995 0.1 % and 0.9999 1.1 % slower.
