@@ -1101,7 +1101,12 @@ impl<'k> Planner<'k> {
                         // 17 % longer).
                         None => {
                             let (lo, hi) = (self.raw.raw_s(b.t - w), self.raw.raw_s(b.t));
-                            let f = (0.9 / b.ratio).clamp(0.25, 0.85);
+                            // At least 2 % below the speed there, at most 5 % in x: 15 % (0.9/ratio,
+                            // at most 0.85) slowed whole stretches for a knot 10⁻⁵ over its limit;
+                            // gentler, the 74 corpus programs took 0.07 % less time (flowsnake
+                            // −3 %, song −1.8 %), none longer, with 2 % more repair rounds. Before
+                            // `erode` let repair caps be, it left LHchips4's knots unrepaired.
+                            let f = (0.98 / b.ratio).clamp(0.25, 0.95);
                             for i in around(win, n, lo, hi) {
                                 let p = &mut win[i];
                                 dirty = dirty.start.min(i)..dirty.end.max(i + 1);
