@@ -577,6 +577,13 @@ impl<'k> Planner<'k> {
         }
         let mut x_cart = f64::INFINITY;
         let mut x_jerk = f64::INFINITY;
+        // Geometric jerk p‴·ṡ³ ≤ share·J (the filter bounds the p′·s⃛ term).
+        let jerk_budget = l.cart_jerk
+            * if matches!(seg.shape, Shape::Corner { .. }) {
+                CORNER_JERK_SHARE
+            } else {
+                GEOMETRIC_JERK_SHARE
+            };
         for k in 0..3 {
             a[CART + k] = jet.d1[k] / l.cart_accel;
             b[CART + k] = jet.d2[k] / l.cart_accel;
@@ -586,15 +593,9 @@ impl<'k> Planner<'k> {
             if w > 0.0 {
                 x_cart = x_cart.min((l.angular_velocity / w).powi(2));
             }
-            // Geometric jerk p‴·ṡ³ ≤ share·J (the filter bounds the p′·s⃛ term).
             let p3 = jet.d3[k].abs();
             if p3 > 0.0 {
-                let share = if matches!(seg.shape, Shape::Corner { .. }) {
-                    CORNER_JERK_SHARE
-                } else {
-                    GEOMETRIC_JERK_SHARE
-                };
-                x_jerk = x_jerk.min((share * l.cart_jerk / p3).cbrt().powi(2));
+                x_jerk = x_jerk.min((jerk_budget / p3).cbrt().powi(2));
             }
         }
         let p1 = match seg.shape {
