@@ -42,6 +42,10 @@ const TANGENT: f64 = 1e-6;
 /// Step of p″ (1/mm: a radius of 1 km) below which a tangent join next to an arc is left
 /// as it is (an arc split in two).
 const CURVATURE_STEP: f64 = 1e-6;
+/// Share of `G64 P` the path's geometry may use: the rest is for the joints' Hermite pieces
+/// between knots, which leave the exact path by up to a few 10⁻⁴ of P where a corner's apex
+/// is crossed fast (0.7 mm chords at F5400 within P 2.6 µm: 2.6127 µm measured at full P).
+const TOLERANCE_SHARE: f64 = 0.999;
 /// Share of `G64 P` an arc blend's sampled deviation may reach: the samples can miss the
 /// peak between them by a little.
 const BLEND_MARGIN: f64 = 0.9;
@@ -526,10 +530,13 @@ impl PathBuilder {
             && matches!(p.shape, Shape::Line { d, .. } if (d.fixed_rows::<3>(0).norm() - 1.0).abs() < 1e-9)
     }
 
-    /// The `G64 P` tolerance a primitive's end corner is blended within (0 under `G61`).
+    /// The share of a primitive's `G64 P` tolerance its end corner is blended within (0 under
+    /// `G61`; `TOLERANCE_SHARE`).
     fn tolerance(&self, p: &Prim) -> f64 {
         match p.corner {
-            Corner::Blend { tolerance, .. } => tolerance.unwrap_or(self.default_tolerance),
+            Corner::Blend { tolerance, .. } => {
+                TOLERANCE_SHARE * tolerance.unwrap_or(self.default_tolerance)
+            }
             Corner::ExactStop => 0.0,
         }
     }

@@ -1082,42 +1082,49 @@ impl<'k> Planner<'k> {
                 self.stats.repairs += 1;
                 let win = &mut self.grid[w0..];
                 for b in &bad {
-                    match b.at {
-                        // A speed cap the filter overshot: hold the raw profile at that cap for T
-                        // around the point, like `erode`.
-                        Some((s, x)) => {
-                            let r = 0.7 * x.sqrt() * w;
-                            for i in around(win, n, s - r, s + r) {
-                                let p = &mut win[i];
-                                dirty = dirty.start.min(i)..dirty.end.max(i + 1);
-                                p.x_repair = p.x_repair.min(x).max(floor(p));
-                                p.repaired = true;
-                            }
+                    // A speed cap the filter overshot: hold the raw profile at that cap for T
+                    // around the point, like `erode`.
+                    if let Some((s, x)) = b.at {
+                        let r = 0.7 * x.sqrt() * w;
+                        let mut held = false;
+                        for i in around(win, n, s - r, s + r) {
+                            let p = &mut win[i];
+                            held |= x < p.x_repair;
+                            dirty = dirty.start.min(i)..dirty.end.max(i + 1);
+                            p.x_repair = p.x_repair.min(x);
+                            p.repaired = true;
                         }
-                        // Anything else: lower the raw profile the filter averaged into this knot.
-                        // Where a knot's jerk still fails in the later half of the rounds, its
-                        // acceleration too: the filter's s⃛ is the raw s̈'s swing over T, which a
-                        // lower speed alone need not shrink (LHchips4's one unrepaired knot, TCP
-                        // jerk 1.012× after 16 rounds; from the first round, the program took
-                        // 17 % longer).
-                        None => {
-                            let (lo, hi) = (self.raw.raw_s(b.t - w), self.raw.raw_s(b.t));
-                            // At least 2 % below the speed there, at most 5 % in x: 15 % (0.9/ratio,
-                            // at most 0.85) slowed whole stretches for a knot 10⁻⁵ over its limit;
-                            // gentler, the 74 corpus programs took 0.07 % less time (flowsnake
-                            // −3 %, song −1.8 %), none longer, with 2 % more repair rounds. Before
-                            // `erode` let repair caps be, it left LHchips4's knots unrepaired.
-                            let f = (0.98 / b.ratio).clamp(0.25, 0.95);
-                            for i in around(win, n, lo, hi) {
-                                let p = &mut win[i];
-                                dirty = dirty.start.min(i)..dirty.end.max(i + 1);
-                                p.x_repair = p.x_repair.min(self.topp.x[i] * f).max(floor(p));
-                                p.repaired = true;
-                                if b.jerk && 2 * round > self.cfg.max_repairs {
-                                    weakened.push((i, p.a_scale));
-                                    p.a_scale = (p.a_scale * 0.8).max(0.05);
-                                }
-                            }
+                        if held {
+                            continue;
+                        }
+                        // The hold is in place and the filter still overshoots: the committed
+                        // start brakes at the envelope's edge into it and cannot reach its first
+                        // points in time (the window's start was committed on a ramp into a dip
+                        // the last window's knots did not reach). Lower what it can reach, as
+                        // below; holding again changed nothing and left a knot unrepaired after
+                        // 16 rounds (a proptest polyline: F12230 into F344).
+                    }
+                    // Anything else: lower the raw profile the filter averaged into this knot.
+                    // Where a knot's jerk still fails in the later half of the rounds, its
+                    // acceleration too: the filter's s⃛ is the raw s̈'s swing over T, which a
+                    // lower speed alone need not shrink (LHchips4's one unrepaired knot, TCP
+                    // jerk 1.012× after 16 rounds; from the first round, the program took
+                    // 17 % longer).
+                    let (lo, hi) = (self.raw.raw_s(b.t - w), self.raw.raw_s(b.t));
+                    // At least 2 % below the speed there, at most 5 % in x: 15 % (0.9/ratio, at
+                    // most 0.85) slowed whole stretches for a knot 10⁻⁵ over its limit; gentler,
+                    // the 74 corpus programs took 0.07 % less time (flowsnake −3 %, song −1.8 %),
+                    // none longer, with 2 % more repair rounds. Before `erode` let repair caps
+                    // be, it left LHchips4's knots unrepaired.
+                    let f = (0.98 / b.ratio).clamp(0.25, 0.95);
+                    for i in around(win, n, lo, hi) {
+                        let p = &mut win[i];
+                        dirty = dirty.start.min(i)..dirty.end.max(i + 1);
+                        p.x_repair = p.x_repair.min(self.topp.x[i] * f).max(floor(p));
+                        p.repaired = true;
+                        if b.jerk && 2 * round > self.cfg.max_repairs {
+                            weakened.push((i, p.a_scale));
+                            p.a_scale = (p.a_scale * 0.8).max(0.05);
                         }
                     }
                 }
@@ -1252,7 +1259,7 @@ impl<'k> Planner<'k> {
                 bad.push(Bad {
                     t,
                     ratio: r,
-                    at: Some((g.s, 0.9 * mvc.min(x / (r * r)))),
+                    at: Some((g.s, (0.9 * mvc.min(x / (r * r))).max(floor(g)))),
                     jerk: false,
                 });
             }
