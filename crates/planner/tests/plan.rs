@@ -211,6 +211,83 @@ fn tool_length_is_planned_at_the_tip() {
     assert_clean("tool 100 mm", &plan, &rep, 0.01);
 }
 
+/// F12 230 into a blend at F344 within 8 mm of a window's committed start, which brakes at the
+/// envelope's edge into the blend's feed: the speed hold the filter needs there begins before
+/// the start can reach it. Holding again changed nothing and left a knot unrepaired after 16
+/// rounds; now the stretch the start can reach is lowered (a proptest polyline, shrunk).
+#[test]
+fn a_hold_the_committed_start_cannot_reach_is_repaired_all_the_same() {
+    let moves = [
+        g64(
+            g1(
+                p(47.848765, 97.335422, -557.353822, 0.0, 0.0, 0.0),
+                12230.85,
+                1,
+            ),
+            0.160917,
+            0.0,
+        ),
+        g61(g1(p(0.0, 0.0, -500.0, 0.0, 0.0, 0.0), 343.73, 2)),
+    ];
+    let (plan, rep) = run(&moves);
+    assert_clean("hold out of reach", &plan, &rep, 0.160917);
+    assert!(plan.stats.repairs < 16, "{}", figures("hold", &plan, &rep));
+}
+
+/// 0.7 mm CAM chords turning 0.1 rad each at F5 400 within G64 P2.6 µm: the corners' apexes are
+/// crossed at 90 mm/s, and the joints' Hermite pieces between knots left the programmed path
+/// by 2.6127 µm when the blends used all of P (a proptest dense run, shrunk).
+#[test]
+fn fast_corner_apexes_stay_within_the_tolerance() {
+    const XY: [(f64, f64); 31] = [
+        (0.7, 0.05),
+        (1.39, 0.14),
+        (2.07, 0.29),
+        (2.74, 0.48),
+        (3.39, 0.73),
+        (4.03, 1.02),
+        (4.65, 1.35),
+        (5.24, 1.73),
+        (5.8, 2.15),
+        (6.33, 2.61),
+        (6.83, 3.1),
+        (7.29, 3.63),
+        (7.71, 4.19),
+        (8.09, 4.78),
+        (8.42, 5.4),
+        (8.71, 6.04),
+        (8.95, 6.7),
+        (9.14, 7.37),
+        (9.28, 8.06),
+        (9.37, 8.75),
+        (9.42, 9.45),
+        (9.42, 10.15),
+        (9.37, 10.85),
+        (9.27, 11.54),
+        (9.12, 12.22),
+        (8.93, 12.89),
+        (8.69, 13.55),
+        (8.41, 14.19),
+        (8.09, 14.81),
+        (7.72, 15.4),
+        (7.31, 15.97),
+    ];
+    let tol = 0.002_612_305_284_070_523;
+    let moves: Vec<Move> = XY
+        .iter()
+        .enumerate()
+        .map(|(i, &(x, y))| {
+            g64(
+                g1(p(x, y, -560.0, 0.0, 0.0, 0.0), 5400.68, i as u32 + 1),
+                tol,
+                0.0,
+            )
+        })
+        .collect();
+    let (plan, rep) = run(&moves);
+    assert_clean("fast apexes", &plan, &rep, tol);
+}
+
 fn polyline() -> impl Strategy<Value = Vec<Move>> {
     let point = (
         -120.0..120.0f64,
