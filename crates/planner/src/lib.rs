@@ -16,8 +16,8 @@
 //!    of the two neighbours' jets (χ, χ′, χ″) at cut points d before and after the join,
 //!    stretched in σ so that |p′| ≤ 1 and shrunk until its sampled distance to the cut-away
 //!    path is within `G64 P`; the geometry uses 0.999 of `G64 P`, the rest is for the joints'
-//!    Hermite pieces between knots; `G61`, non-tangent corners at rapids and corners where no blend
-//!    fits stop exactly; tangent joins (collinear G1/G0 raster rows included) never stop.
+//!    Hermite pieces between knots; `G61`, non-tangent corners at rapids and corners where no
+//!    blend fits stop exactly; tangent joins (collinear G1/G0 raster rows included) never stop.
 //! 2. **Envelope** (`topp.rs`): on a grid of the path parameter s (≤ `grid_step`, finer on
 //!    blends, 0.5–1 `grid_step` along a spline that hardly turns), every limit becomes linear in (s̈, ṡ²) through the exact path derivatives
 //!    (`Kinematics::path_derivatives`: q′ = ∂q/∂χ·χ′, q″ = ∂q/∂χ·χ″ + χ′ᵀ∂²q/∂χ²χ′):
@@ -40,8 +40,8 @@
 //!    a third of one program crawling at 0.3 mm/s). A speed cap the filter overshoots is
 //!    held for T around it; where that hold is already in place and a window's committed
 //!    start, braking at the envelope's edge, cannot reach its first points, the stretch is
-//!    lowered instead, so every repair round changes the envelope. Cost: about T per stop or sharp corner
-//!    over the bound (notes-planning.md §6). Every change of speed Δv then takes
+//!    lowered instead, so every repair round changes the envelope. Cost: about T per stop or
+//!    sharp corner over the bound (notes-planning.md §6). Every change of speed Δv then takes
 //!    Δv/(k·A) + T, least at k = √(Δv·J/2)/A: a jerk-limited optimum needs 2√(Δv/J), so the
 //!    full-A filter (k = 1, T = 0.12 s on the default machine) spent 2.5× that on the 20 mm/s
 //!    dips of corner-dense programs; k = 0.5 halves T and costs rapids from rest a little

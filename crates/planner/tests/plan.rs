@@ -234,7 +234,7 @@ fn a_hold_the_committed_start_cannot_reach_is_repaired_all_the_same() {
     assert!(plan.stats.repairs < 16, "{}", figures("hold", &plan, &rep));
 }
 
-/// 0.7 mm CAM chords turning 0.1 rad each at F5 400 within G64 P2.6 µm: the corners' apexes are
+/// 0.7 mm CAM chords turning 3–5° each at F5 400 within G64 P2.6 µm: the corners' apexes are
 /// crossed at 90 mm/s, and the joints' Hermite pieces between knots left the programmed path
 /// by 2.6127 µm when the blends used all of P (a proptest dense run, shrunk).
 #[test]
