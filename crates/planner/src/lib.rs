@@ -41,7 +41,9 @@
 //!    held for T around it; where that hold is already in place and a window's committed
 //!    start, braking at the envelope's edge, cannot reach its first points, the stretch is
 //!    lowered instead, so every repair round changes the envelope. Cost: about T per stop or
-//!    sharp corner over the bound (notes-planning.md §6). Every change of speed Δv then takes
+//!    sharp corner over the bound (notes-planning.md §6); a stretch between two stops that a
+//!    window commits whole gets its own T′ = √(v·T/u) ≤ T with its accelerations at T′/T,
+//!    so the jerk bound holds and slow stop-to-stop moves pay T′ instead of T. Every change of speed Δv then takes
 //!    Δv/(k·A) + T, least at k = √(Δv·J/2)/A: a jerk-limited optimum needs 2√(Δv/J), so the
 //!    full-A filter (k = 1, T = 0.12 s on the default machine) spent 2.5× that on the 20 mm/s
 //!    dips of corner-dense programs; k = 0.5 halves T and costs rapids from rest a little

@@ -106,6 +106,10 @@ fn floor(p: &GridPoint) -> f64 {
     1e-3 * p.x_cart.min(p.x_joint).min(p.x_jerk).min(1e12)
 }
 
+/// Shortest filter window of a stretch between stops, as a share of T (a floor: on the G61
+/// calibration pattern 0.25 and 0.05 plan alike).
+const MIN_STRETCH_WINDOW: f64 = 0.125;
+
 /// Finest grid step near segment ends (mm): dips of the envelope sit at corners, and holding
 /// them for T (`topp::erode`) needs points within ṡ·T of the corner (0.12 mm at 1 mm/s for
 /// the default T). 0.01 mm cost twice the grid points on dense CAM for no measurable gain
@@ -856,6 +860,49 @@ impl<'k> Planner<'k> {
             g.x_erode = f64::INFINITY;
         }
         self.topp.solve(&self.grid[w0..], variant, self.x0);
+        // A stretch between two stops that this window commits whole gets its own filter
+        // window T′ ≤ T, and its accelerations the share T′/T, so the filtered jerk stays within
+        // 2kA·(T′/T)/T′ = J. A stop-to-stop move of peak speed v at s̈ up to u then takes
+        // v·T/(u·T′) + T′ over its cruise, least at T′ = √(v·T/u): a G61 calibration pattern of
+        // 4 400 stops at F500 (T′ ≈ 17 ms) took 968 s against 1 079 s, and the 74 corpus
+        // programs 0.35 % less time, with 10 % fewer repair rounds and every limit held.
+        // The window changes only at the end of a standstill at least as long as both windows
+        // (`profile::Raw::switch`), where raw and filtered motion rest.
+        let mut stretches: Vec<(usize, usize, f64)> = Vec::new();
+        let mut from = self.grid[w0].stop.then_some(0);
+        for b in 1..=kc {
+            if !self.grid[w0 + b].stop {
+                continue;
+            }
+            if let Some(a) = from
+                && b >= a + 2
+            {
+                let v = self.topp.x[a..=b]
+                    .iter()
+                    .fold(0.0f64, |m, &x| m.max(x))
+                    .sqrt();
+                let u = self.topp.u[a..b]
+                    .iter()
+                    .fold(0.0f64, |m, &u| m.max(u.abs()));
+                if u > 0.0 && v > 0.0 {
+                    let t = (v * w / u).sqrt().clamp(MIN_STRETCH_WINDOW * w, w);
+                    if t < 0.8 * w {
+                        stretches.push((a, b, t));
+                    }
+                }
+            }
+            from = Some(b);
+        }
+        if !stretches.is_empty() {
+            // The stops themselves keep their scale: an interval's rows hold at both ends, so
+            // the stretch's inner points scale every interval of it and none beyond.
+            for &(a, b, t) in &stretches {
+                for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                    g.a_scale *= t / w;
+                }
+            }
+            self.topp.solve(&self.grid[w0..], variant, self.x0);
+        }
         let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
         // The first passes of a window stop T after their first failing knot (`early` of
@@ -909,6 +956,12 @@ impl<'k> Planner<'k> {
             // (their filter window reaches back into raw committed now) but only emitted up to it.
             commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
             piece_t.clear();
+            // The window of the stretch starting at point i, and of the one ending there.
+            let window_of = |i: usize| stretches.iter().find(|s| s.0 == i).map(|s| s.2);
+            let window_to = |i: usize| stretches.iter().find(|s| s.1 == i).map(|s| s.2);
+            if let Some(t) = window_of(0) {
+                self.raw.switch(self.raw.t_end, t);
+            }
             for i in 0..n - 1 {
                 piece_t.push(self.raw.t_end);
                 let delta = self.grid[w0 + i + 1].s - self.grid[w0 + i].s;
@@ -920,7 +973,14 @@ impl<'k> Planner<'k> {
                 self.raw.push(dt, xa.sqrt(), self.topp.u[i]);
                 let g = &self.grid[w0 + i + 1];
                 if g.stop {
-                    self.raw.push(w + g.dwell, 0.0, 0.0);
+                    let (tl, tr) = (window_to(i + 1), window_of(i + 1));
+                    let hold = tl.unwrap_or(w).max(tr.unwrap_or(w));
+                    self.raw.push(hold + g.dwell, 0.0, 0.0);
+                    if let Some(t) = tr {
+                        self.raw.switch(self.raw.t_end, t);
+                    } else if tl.is_some() {
+                        self.raw.switch(self.raw.t_end, w);
+                    }
                 }
                 if i + 1 == kc {
                     commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);

@@ -13,6 +13,10 @@
 //! every stop makes s reach the stop exactly with ṡ = 0. Averaging can lift ṡ above a dip of
 //! the envelope; `planner.rs` checks the filtered profile and lowers the envelope there.
 //!
+//! The window may differ between stretches of the path between stops (`Raw::switch`): it
+//! changes only at the end of a standstill at least as long as both windows, where raw and
+//! filtered motion rest, so the filtered state is continuous there.
+//!
 //! Integrals are kept relative to a base (t_b, s_b) that moves with the window, so values stay
 //! small and the filtered s keeps ~1e-12 mm precision on long programs.
 
@@ -36,7 +40,7 @@ pub(crate) struct Raw {
     /// A `Vec`, not a `VecDeque`: `find` indexes it several times per knot, and the deque's
     /// wrapped indexing was half the cost of a lookup; `trim` drops the front once per window.
     pub pieces: Vec<Piece>,
-    /// Filter window T (s).
+    /// Filter window T (s) by default, and the longest.
     pub window: f64,
     t_b: f64,
     s_b: f64,
@@ -45,6 +49,8 @@ pub(crate) struct Raw {
     pub s_end: f64,
     /// Where the last two `filtered` lookups (at t and t − T) found their pieces.
     hints: [Cell<usize>; 2],
+    /// (time, window): from that time on the filter's window (each at the end of a standstill).
+    switches: Vec<(f64, f64)>,
 }
 
 /// Filtered state at a time.
@@ -67,6 +73,34 @@ impl Raw {
             t_end: 0.0,
             s_end: 0.0,
             hints: [Cell::new(0), Cell::new(0)],
+            switches: Vec::new(),
+        }
+    }
+
+    /// From `t` on (the end of a standstill), the window is `w`; replaces later switches.
+    pub fn switch(&mut self, t: f64, w: f64) {
+        while self.switches.last().is_some_and(|s| s.0 >= t) {
+            self.switches.pop();
+        }
+        if self.window_at(t) != w {
+            self.switches.push((t, w));
+        }
+    }
+
+    /// The filter's window at t.
+    #[inline]
+    pub fn window_at(&self, t: f64) -> f64 {
+        match self.switches.last() {
+            None => self.window,
+            Some(l) if l.0 <= t => l.1,
+            _ => {
+                let k = self.switches.partition_point(|s| s.0 <= t);
+                if k == 0 {
+                    self.window
+                } else {
+                    self.switches[k - 1].1
+                }
+            }
         }
     }
 
@@ -160,7 +194,7 @@ impl Raw {
 
     /// The filtered state at t (needs the history back to t − T).
     pub fn filtered(&self, t: f64) -> State {
-        let w = self.window;
+        let w = self.window_at(t);
         let (s1, v1, a1, i1) = self.raw(t, &self.hints[0]);
         let (s0, v0, a0, i0) = self.raw(t - w, &self.hints[1]);
         State {
@@ -173,6 +207,10 @@ impl Raw {
 
     /// Drops pieces ending before `t` and moves the base to the first kept piece.
     pub fn trim(&mut self, t: f64) {
+        let k = self.switches.partition_point(|s| s.0 <= t);
+        if k > 1 {
+            self.switches.drain(..k - 1);
+        }
         let done = self.pieces.partition_point(|p| p.t0 + p.dt < t);
         self.pieces
             .drain(..done.min(self.pieces.len().saturating_sub(1)));
@@ -192,6 +230,9 @@ impl Raw {
     /// Removes pieces appended after `len` pieces were present (undo of a tentative window).
     pub fn truncate(&mut self, len: usize, t_end: f64, s_end: f64) {
         self.pieces.truncate(len);
+        while self.switches.last().is_some_and(|s| s.0 > t_end) {
+            self.switches.pop();
+        }
         self.t_end = t_end;
         self.s_end = s_end;
     }
@@ -200,6 +241,36 @@ impl Raw {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A window switched at the end of a standstill of the longer window: the filtered state
+    /// is the rest on both sides of the switch, the next move is filtered with the new window,
+    /// and undoing the pieces undoes the switch.
+    #[test]
+    fn a_window_switched_in_a_standstill_keeps_the_filtered_motion_continuous() {
+        let mut r = Raw::new(0.1);
+        r.push(0.5, 0.0, 40.0); // 0 → 20 mm/s
+        r.push(0.5, 20.0, -40.0); // back to rest at s = 10
+        r.push(0.1, 0.0, 0.0); // the standstill of T
+        let (t_sw, s_sw) = (r.t_end, r.s_end);
+        r.switch(t_sw, 0.03);
+        r.push(0.2, 0.0, 50.0);
+        for t in [t_sw - 1e-6, t_sw, t_sw + 1e-6] {
+            let st = r.filtered(t);
+            assert!(
+                (st.s - 10.0).abs() < 1e-9 && st.v.abs() < 1e-3 && st.a.abs() < 1.0,
+                "{st:?}"
+            );
+        }
+        assert_eq!((r.window_at(t_sw - 1e-9), r.window_at(t_sw)), (0.1, 0.03));
+        // 0.03 s into the move the filter averages exactly it: v = A·T′/2.
+        let st = r.filtered(t_sw + 0.03);
+        assert!((st.v - 50.0 * 0.03 / 2.0).abs() < 1e-9, "{st:?}");
+        assert!((st.a - 50.0).abs() < 1e-9, "{st:?}");
+        r.truncate(3, t_sw, s_sw);
+        assert_eq!(r.window_at(t_sw + 1.0), 0.03);
+        r.truncate(2, 1.0, 10.0);
+        assert_eq!(r.window_at(t_sw + 1.0), 0.1);
+    }
 
     #[test]
     fn filter_of_a_constant_speed_is_exact_and_of_a_stop_is_a_stop() {
