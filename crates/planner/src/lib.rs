@@ -64,8 +64,8 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.94 and 54 of them reach 0.80
-//!   (0.92 and 53 with half the jerk limit for the geometric term, no feed share on blends and
+//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.94 and 55 of them reach 0.80
+//!   (54 with one filter window for every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share on blends and
 //!   quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the envelope at the full
 //!   acceleration and T = 2A/J; on the 52 measured earlier, 0.81 before arc blending and 0.87
 //!   before repairs were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
