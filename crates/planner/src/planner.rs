@@ -901,7 +901,9 @@ impl<'k> Planner<'k> {
                     g.a_scale *= t / w;
                 }
             }
-            self.topp.solve(&self.grid[w0..], variant, self.x0);
+            let scaled = stretches[0].0 + 1..stretches[stretches.len() - 1].1;
+            self.topp
+                .resolve(&self.grid[w0..], variant, self.x0, scaled, n);
         }
         let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
@@ -956,9 +958,16 @@ impl<'k> Planner<'k> {
             // (their filter window reaches back into raw committed now) but only emitted up to it.
             commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
             piece_t.clear();
-            // The window of the stretch starting at point i, and of the one ending there.
-            let window_of = |i: usize| stretches.iter().find(|s| s.0 == i).map(|s| s.2);
-            let window_to = |i: usize| stretches.iter().find(|s| s.1 == i).map(|s| s.2);
+            // The window of the stretch starting at point i, and of the one ending there
+            // (`stretches` is in path order, so sorted by either end).
+            let window_of = |i: usize| {
+                let k = stretches.binary_search_by_key(&i, |s| s.0);
+                k.ok().map(|k| stretches[k].2)
+            };
+            let window_to = |i: usize| {
+                let k = stretches.binary_search_by_key(&i, |s| s.1);
+                k.ok().map(|k| stretches[k].2)
+            };
             if let Some(t) = window_of(0) {
                 self.raw.switch(self.raw.t_end, t);
             }
