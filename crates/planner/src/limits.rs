@@ -119,6 +119,13 @@ pub struct Config {
     /// priori. 1.5 (a stop or a corner swings A; the knot checks repair the rest) gained
     /// +0.01…+0.06 efficiency on the tests and the corpus, but left a joint jerk of 1.13× on a
     /// corpus program and knots the repair could not fix on others: rejected.
+    /// 1 with every crest of the raw profile (where s̈ flips from +u to −u) flattened for T and
+    /// the dip holds reaching the first grid point beyond ±0.55·ṡ·T, so that no window holds a
+    /// full swing: the 74 corpus programs took 0.7 % longer in all (corner-dense programs
+    /// 2–8 % less, the G61 calibration pattern 4 % less; DXF473 9 % and la_peinture 2.4 % more,
+    /// their slow dips held to coarse grid points) and left 175 knots unrepaired (the
+    /// filter's s⃛ is now the whole jerk limit where a corner's geometric term also peaks);
+    /// with the geometric shares lowered to 0.5/0.45, 92 unrepaired and 1.2 % longer: not kept.
     pub filter_factor: f64,
     /// Share k of the acceleration limits the raw profile (the envelope the filter averages)
     /// may use; the filter window shrinks with it, T = `filter_factor`·k·A/J, so the jerk bound
