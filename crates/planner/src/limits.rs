@@ -119,13 +119,16 @@ pub struct Config {
     /// priori. 1.5 (a stop or a corner swings A; the knot checks repair the rest) gained
     /// +0.01…+0.06 efficiency on the tests and the corpus, but left a joint jerk of 1.13× on a
     /// corpus program and knots the repair could not fix on others: rejected.
-    /// 1 with every crest of the raw profile (where s̈ flips from +u to −u) flattened for T and
-    /// the dip holds reaching the first grid point beyond ±0.55·ṡ·T, so that no window holds a
-    /// full swing: the 74 corpus programs took 0.7 % longer in all (corner-dense programs
-    /// 2–8 % less, the G61 calibration pattern 4 % less; DXF473 9 % and la_peinture 2.4 % more,
-    /// their slow dips held to coarse grid points) and left 175 knots unrepaired (the
-    /// filter's s⃛ is now the whole jerk limit where a corner's geometric term also peaks);
-    /// with the geometric shares lowered to 0.5/0.45, 92 unrepaired and 1.2 % longer: not kept.
+    /// 1.05 (5 % of the jerk limit left for the geometric terms) with every crest of the raw
+    /// profile (where s̈ flips from +u to −u) flattened for T, crests too narrow for that
+    /// climbed at half the acceleration, dip holds reaching the first grid point beyond
+    /// ±0.55·ṡ·T and spline ends gridded finely so that point is near: the 74 corpus programs
+    /// took 0.17 % less time in all (56 of them ≥ 0.80; corner-dense and G61 programs 2–8 %
+    /// less, enclosure.nc 3.7 % and a stress test 12 % more), but 26 knots stayed unrepaired
+    /// and the feed between knots reached 1.0005 of its limit. The knots that stay failing sit
+    /// where a window's commit cuts a crest's flat top and the next window, seeing a dip the
+    /// last one did not, brakes at once: a full swing within T again, which factor 2 absorbs.
+    /// Not kept.
     pub filter_factor: f64,
     /// Share k of the acceleration limits the raw profile (the envelope the filter averages)
     /// may use; the filter window shrinks with it, T = `filter_factor`·k·A/J, so the jerk bound
