@@ -122,13 +122,13 @@ pub struct Config {
     /// 1.05 (5 % of the jerk limit left for the geometric terms) with every crest of the raw
     /// profile (where s̈ flips from +u to −u) flattened for T, crests too narrow for that
     /// climbed at half the acceleration, dip holds reaching the first grid point beyond
-    /// ±0.55·ṡ·T and spline ends gridded finely so that point is near: the 74 corpus programs
-    /// took 0.17 % less time in all (56 of them ≥ 0.80; corner-dense and G61 programs 2–8 %
-    /// less, enclosure.nc 3.7 % and a stress test 12 % more), but 26 knots stayed unrepaired
-    /// and the feed between knots reached 1.0005 of its limit. The knots that stay failing sit
-    /// where a window's commit cuts a crest's flat top and the next window, seeing a dip the
-    /// last one did not, brakes at once: a full swing within T again, which factor 2 absorbs.
-    /// Not kept.
+    /// ±0.55·ṡ·T, spline ends gridded finely so that point is near, and each window committed
+    /// where its raw profile has been flat for T (a commit inside a crest's flat top, followed
+    /// by a window that braked at once, was a full swing within T again): the 74 corpus
+    /// programs took 0.17 % less time in all (56 of them ≥ 0.80; corner-dense and G61
+    /// programs 2–8 % less, enclosure.nc 3.8 % and a stress test 13 % more), but 13 knots of
+    /// one program stayed unrepaired (dips a repair made, which `topp::erode` does not hold)
+    /// and the feed between knots reached 1.0002 of its limit on another. Not kept.
     pub filter_factor: f64,
     /// Share k of the acceleration limits the raw profile (the envelope the filter averages)
     /// may use; the filter window shrinks with it, T = `filter_factor`·k·A/J, so the jerk bound
