@@ -65,9 +65,11 @@ fn corpus_cam_programs_hold_every_limit_within_their_tolerance() {
         let v: serde_json::Value = serde_json::from_str(json).expect("one JSON object");
         let eff = num(&v, "efficiency");
         eprintln!(
-            "{name}: {:.1} s, bound {:.1} s, efficiency {eff:.3}, deviation {:.4} mm, v {:.3} a {:.3} j {:.3}, {:.0} blocks in {:.2} s",
+            "{name}: {:.1} s, bound {:.1} s, efficiency {eff:.3}, jerk-aware bound {:.1} s (ceiling {:.3}), deviation {:.4} mm, v {:.3} a {:.3} j {:.3}, {:.0} blocks in {:.2} s",
             num(&v, "duration_s"),
             num(&v, "bound_s"),
+            num(&v, "bound_jerk_s"),
+            num(&v, "jerk_ceiling"),
             num(&v, "max_path_deviation_mm"),
             num(&v, "max_joint_velocity_ratio"),
             num(&v, "max_joint_accel_ratio"),
@@ -101,6 +103,14 @@ fn corpus_cam_programs_hold_every_limit_within_their_tolerance() {
             if got > limit {
                 failures.push(format!("{name}: {what} {got} > {limit}"));
             }
+        }
+        // T*₂ ≤ the jerk-aware bound ≤ any plan within the jerk limits, this one included.
+        let (bound, bound_jerk) = (num(&v, "bound_s"), num(&v, "bound_jerk_s"));
+        if bound > bound_jerk * (1.0 + 1e-9) || bound_jerk > num(&v, "duration_s") * (1.0 + 1e-9) {
+            failures.push(format!(
+                "{name}: bounds {bound} s, {bound_jerk} s out of order with the plan's {} s",
+                num(&v, "duration_s")
+            ));
         }
         if eff < floor {
             failures.push(format!("{name}: efficiency {eff:.3} < {floor}"));

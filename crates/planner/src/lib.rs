@@ -60,10 +60,25 @@
 //!    the programmed path.
 //! 6. **Bound and baseline**, same grid, same windows: T*₂ (all velocity and acceleration
 //!    limits, no jerk — no jerk-limited plan can beat it) and the Cartesian-only plan, derated
-//!    by the one global factor that makes it respect every joint limit.
+//!    by the one global factor that makes it respect every joint limit. Beside them a
+//!    jerk-aware bound, T*₂ under speed caps that every motion within the TCP's per-axis jerk
+//!    and acceleration limits obeys on this path (`Stats::bound_jerk_s`): across the tangent
+//!    the jerk is p‴⊥ṡ³ + 3p″⊥ṡs̈, exactly p‴⊥ṡ³ where the curvature is zero (the ends of
+//!    corner blends), and near a stop that is not a reversal the motion is at rest with zero
+//!    acceleration, so it is under the jerk-limited braking curve. T*₂ ≤ it ≤ any jerk-limited
+//!    plan, this one included (asserted on every test program, the property tests and the
+//!    corpus programs); T*₂ / it (`Stats::jerk_ceiling`) is the highest efficiency any
+//!    jerk-limited plan of this path can reach. It is a lower bound, not an optimum (notes-
+//!    planning.md §6 calls that T*₃): away from those points it is T*₂.
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
+//! - On 9 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
+//!   on the blended path: their jerk ceilings are 0.49–0.80 (a 3-D relief raster, bear.nc,
+//!   0.66 against the 0.35 reached; LHchips4 0.75 against 0.38; 3D_Chips 0.75 against 0.44;
+//!   LinuxCNC's random-line and kink stress tests 0.70 and 0.66). Measured against the
+//!   jerk-aware bound, the plans reach 0.95 in all (Σ over the 74; 0.94 against T*₂), and 56 of
+//!   the 74 reach 0.80 of it.
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.94 and 55 of them reach 0.80
 //!   (54 with one filter window for every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share on blends and
 //!   quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the envelope at the full

@@ -132,6 +132,113 @@ const SPLINE_GRID: f64 = 0.5;
 /// estimate saw the corner only at its ends; the knot checks then repaired it).
 const SPLINE_GRID_TURN: f64 = 0.02;
 
+/// The cap on ṡ² that every motion along the path within the per-axis TCP limits (jerk
+/// `jerk`, acceleration `accel`) obeys at a point of jet `jet` (∞ where it finds none).
+///
+/// The TCP jerk is p‴ṡ³ + 3p″ṡs̈ + p′s⃛. Across the tangent t = p′/|p′| the s⃛ term vanishes:
+/// j⊥ = p‴⊥ṡ³ + 3p″⊥ṡs̈, with ‖j⊥‖₂ ≤ ‖j‖₂ ≤ √3·jerk, and the tangential acceleration
+/// |p′|s̈ + (t·p″)ṡ² is at most √3·accel, which bounds |s̈|. So ṡ is at most the positive root
+/// of (‖p‴⊥‖ − 3‖p″⊥‖·|t·p″|/|p′|)·v³ − 3√3·accel·‖p″⊥‖/|p′|·v − √3·jerk (found by Newton's
+/// method from above, so never below it). Where the curvature is zero (p″ ∥ p′ up to
+/// 10⁻⁹ mm⁻¹, whose neglected 3·p″⊥·ṡ·s̈ is below 10⁻⁵ of the jerk limit at any speed and
+/// acceleration the limits allow: the ends of corner blends, of fitted splines clamped G2
+/// onto lines), the jerk is p‴ṡ³ + λ·p′ whatever s̈ and s⃛ are, so its largest axis is at
+/// least ṡ³·m, m = min over λ of ‖p‴ + λ·p′‖∞, and ṡ³ ≤ jerk/m. Both are necessary conditions,
+/// unlike the planner's geometric-jerk caps (`GEOMETRIC_JERK_SHARE`), which leave room for
+/// the s̈ and s⃛ terms; they feed `Variant::BoundJerk`.
+fn normal_jerk_cap(jet: &Jet, jerk: f64, accel: f64) -> f64 {
+    let p1: Vec3 = jet.d1.fixed_rows::<3>(0).into_owned();
+    let p2: Vec3 = jet.d2.fixed_rows::<3>(0).into_owned();
+    let p3: Vec3 = jet.d3.fixed_rows::<3>(0).into_owned();
+    let n1 = p1.norm();
+    if n1 <= 0.0 || p3.amax() <= 0.0 {
+        return f64::INFINITY;
+    }
+    let t = p1 / n1;
+    let p2_perp = (p2 - t * t.dot(&p2)).norm();
+    if p2_perp <= 1e-9 {
+        // min over λ of max_k |p3_k + λ·p1_k|: convex and piecewise linear in λ, least where
+        // two of its pieces cross or one is zero.
+        let f = |l: f64| (0..3).fold(0.0f64, |m, k| m.max((p3[k] + l * p1[k]).abs()));
+        let mut m = f(0.0);
+        for k in 0..3 {
+            if p1[k] != 0.0 {
+                m = m.min(f(-p3[k] / p1[k]));
+            }
+            for l in k + 1..3 {
+                for sg in [1.0, -1.0] {
+                    let d = p1[k] - sg * p1[l];
+                    if d != 0.0 {
+                        m = m.min(f((sg * p3[l] - p3[k]) / d));
+                    }
+                }
+            }
+        }
+        return if m > 0.0 {
+            (jerk / m).powf(2.0 / 3.0)
+        } else {
+            f64::INFINITY
+        };
+    }
+    let r3 = 3f64.sqrt();
+    let c3 = (p3 - t * t.dot(&p3)).norm() - 3.0 * p2_perp * t.dot(&p2).abs() / n1;
+    let c1 = 3.0 * r3 * accel * p2_perp / n1;
+    let c0 = r3 * jerk;
+    if c3 <= 0.0 {
+        return f64::INFINITY;
+    }
+    // f(v) = c3·v³ − c1·v − c0 is convex and increasing from this v on, where f ≥ 0: Newton's
+    // steps fall monotonically onto the one positive root.
+    let mut v = (2.0 * c0 / c3).cbrt().max((2.0 * c1 / c3).sqrt());
+    for _ in 0..60 {
+        let f = c3 * v * v * v - c1 * v - c0;
+        let d = 3.0 * c3 * v * v - c1;
+        if f <= 0.0 || d <= 0.0 {
+            break;
+        }
+        let step = f / d;
+        v -= step;
+        if step <= 1e-12 * v {
+            break;
+        }
+    }
+    v * v
+}
+
+/// Whether path tangents `a` then `b` reverse the TCP's direction (through such a stop its
+/// acceleration may stay on; through any other it must vanish, being continuous).
+fn reverses(a: &geom::V6, b: &geom::V6) -> bool {
+    let (a, b) = (a.fixed_rows::<3>(0), b.fixed_rows::<3>(0));
+    let (na, nb) = (a.norm(), b.norm());
+    na > 0.0 && nb > 0.0 && a.dot(&b) <= -(1.0 - 1e-9) * na * nb
+}
+
+/// The cap on ṡ² at path distance `d` from a stop on a line of shape `shape` (before or after it) that
+/// every motion within the per-axis TCP acceleration and jerk limits obeys when it is at rest
+/// with zero acceleration at the stop: along direction p′ they bound s̈ by A/‖p′‖∞ and s⃛ by
+/// J/‖p′‖∞, and the fastest such motion d away from rest is full jerk until full
+/// acceleration, then full acceleration (v = (J/2)·(6d/J)^⅔ for d ≤ A³/(6J²), then
+/// v² = v₁² + 2A·(d − d₁) from v₁ = A²/(2J)).
+fn stop_cap(shape: &Shape, d: f64, lim: &Limits) -> f64 {
+    let Shape::Line { d: dir, .. } = *shape else {
+        return f64::INFINITY;
+    };
+    let m = dir.fixed_rows::<3>(0).amax();
+    if m <= 0.0 || d.is_nan() {
+        return f64::INFINITY;
+    }
+    let (a, j) = (lim.cart_accel / m, lim.cart_jerk / m);
+    let d = d.max(0.0);
+    let d1 = a * a * a / (6.0 * j * j);
+    if d <= d1 {
+        let v = 0.5 * j * (6.0 * d / j).powf(2.0 / 3.0);
+        v * v
+    } else {
+        let v1 = a * a / (2.0 * j);
+        v1 * v1 + 2.0 * a * (d - d1)
+    }
+}
+
 /// Whether the TCP directions of two path tangents differ by less than `SPLINE_GRID_TURN`.
 fn hardly_turns(a: &geom::V6, b: &geom::V6) -> bool {
     let (a, b) = (a.fixed_rows::<3>(0), b.fixed_rows::<3>(0));
@@ -217,6 +324,10 @@ pub struct Stats {
     pub duration_s: f64,
     /// T*₂: time-optimal duration under the same velocity and acceleration limits, no jerk.
     pub bound_s: f64,
+    /// T*₂ with the speed caps every jerk-limited motion along the path obeys (zero curvature
+    /// under a third derivative, `normal_jerk_cap`): no plan within the jerk limits can beat
+    /// it either, so bound_s / bound_jerk_s is the highest efficiency any such plan can reach.
+    pub bound_jerk_s: f64,
     /// Duration of the Cartesian-only plan (feed, axis and angular limits), before derating.
     pub cartesian_s: f64,
     /// Programmed dwell time (s), part of every duration above.
@@ -245,6 +356,15 @@ impl Stats {
     pub fn efficiency(&self) -> f64 {
         if self.duration_s > 0.0 {
             self.bound_s / self.duration_s
+        } else {
+            1.0
+        }
+    }
+    /// bound / jerk-aware bound: the highest `efficiency` a plan within the jerk limits can
+    /// reach on this path.
+    pub fn jerk_ceiling(&self) -> f64 {
+        if self.bound_jerk_s > 0.0 {
+            self.bound_s / self.bound_jerk_s
         } else {
             1.0
         }
@@ -412,6 +532,7 @@ pub struct Planner<'k> {
     aux: Topp,
     x0: f64,
     x0_bound: f64,
+    x0_bound_jerk: f64,
     x0_cart: f64,
     raw: Raw,
     next_knot: u64,
@@ -466,6 +587,7 @@ impl<'k> Planner<'k> {
             aux: Topp::default(),
             x0: 0.0,
             x0_bound: 0.0,
+            x0_bound_jerk: 0.0,
             x0_cart: 0.0,
             raw: Raw::new(lim.fir_window(cfg.filter_factor * cfg.accel_share)),
             next_knot: 0,
@@ -620,6 +742,11 @@ impl<'k> Planner<'k> {
             x_cart,
             x_joint,
             x_jerk,
+            x_jbound: if self.cfg.figures {
+                normal_jerk_cap(&jet, l.cart_jerk, l.cart_accel)
+            } else {
+                f64::INFINITY
+            },
             // The envelope's own cap (the bound keeps the exact feed).
             x_repair: if seg.kind == SegmentKind::Blend {
                 x_cart * (BLEND_FEED_SHARE * BLEND_FEED_SHARE)
@@ -735,6 +862,17 @@ impl<'k> Planner<'k> {
                 last.x_cart = last.x_cart.min(gp.x_cart);
             }
         }
+        if self.cfg.figures
+            && let Some(last) = self.grid.last_mut()
+        {
+            // The join is also this segment's start, where its own jet holds (a corner blend's
+            // χ‴ starts there; the line before it has none).
+            last.x_jbound = last.x_jbound.min(normal_jerk_cap(
+                &seg.eval(seg.s0),
+                self.lim.cart_jerk,
+                self.lim.cart_accel,
+            ));
+        }
         if self.grid.is_empty() {
             let (mut gp, ex, _) = self.point(&seg, seg.s0)?;
             gp.stop = true;
@@ -769,6 +907,13 @@ impl<'k> Planner<'k> {
                 last.x_jerk = last.x_jerk.min(cap);
             }
         }
+        // A line leaving a stop at rest: its departure is jerk-limited (`Planner::stop_caps`).
+        let departs =
+            self.cfg.figures
+                && self.grid.last().is_some_and(|g| g.stop)
+                && !self.segs.iter().rev().nth(1).is_some_and(|p| {
+                    p.len > 0.0 && reverses(&p.eval(p.s1()).d1, &seg.eval(seg.s0).d1)
+                });
         let sigmas = grid_positions(seg.len, n, seg.kind);
         let m = sigmas.len();
         for (i, &sigma) in sigmas.iter().enumerate() {
@@ -805,12 +950,41 @@ impl<'k> Planner<'k> {
                     self.grid[n - 1].x_jerk = self.grid[n - 1].x_jerk.min(cap);
                 }
             }
+            if departs {
+                gp.x_jbound = gp.x_jbound.min(stop_cap(&seg.shape, s - seg.s0, &self.lim));
+            }
+            let stops = gp.stop;
             self.push_point(gp, ex);
+            if stops && self.cfg.figures {
+                self.approach_caps(&seg);
+            }
             if self.window_ready() {
                 self.plan_window(false)?;
             }
         }
         Ok(())
+    }
+
+    /// The jerk-limited approach to a stop at the end of line `seg`, just gridded: its points'
+    /// `x_jbound` (`stop_cap`). Only where the next segment is known and does not reverse along
+    /// the line (through a reversal the acceleration need not vanish at the stop) or the
+    /// stop dwells. The points reach back less than `Config::reserve`, so none is committed.
+    fn approach_caps(&mut self, seg: &Segment) {
+        if !matches!(seg.shape, Shape::Line { .. }) {
+            return;
+        }
+        let dwells = seg.stop.is_some_and(|d| d > 0.0);
+        let next = self.path.out.front();
+        if !dwells && next.is_none_or(|n| reverses(&seg.eval(seg.s1()).d1, &n.eval(n.s0).d1)) {
+            return;
+        }
+        let end = seg.s1();
+        for g in self.grid[self.w0..].iter_mut().rev().skip(1) {
+            if g.s < seg.s0 {
+                break;
+            }
+            g.x_jbound = g.x_jbound.min(stop_cap(&seg.shape, end - g.s, &self.lim));
+        }
     }
 
     fn push_point(&mut self, gp: GridPoint, ex: PointExtra) {
@@ -1281,6 +1455,16 @@ impl<'k> Planner<'k> {
                 }
             }
         }
+        // The bound again under the caps every jerk-limited motion obeys (same rows).
+        self.aux.resolve(
+            &self.grid[w0..],
+            Variant::BoundJerk,
+            self.x0_bound_jerk,
+            0..n,
+            kc,
+        );
+        self.stats.bound_jerk_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
+        self.x0_bound_jerk = self.aux.x[kc];
     }
 
     /// Checks the filtered profile where it crosses grid points between two knots (a blend can
@@ -1474,5 +1658,107 @@ impl<'k> Planner<'k> {
             }
         }
         r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn jet(d1: [f64; 3], d2: [f64; 3], d3: [f64; 3]) -> Jet {
+        let v = |a: [f64; 3]| geom::V6::new(a[0], a[1], a[2], 0.0, 0.0, 0.0);
+        Jet {
+            x: v([0.0; 3]),
+            d1: v(d1),
+            d2: v(d2),
+            d3: v(d3),
+        }
+    }
+
+    /// At the entry of a 90° corner blend in XY (χ′ = x̂, χ″ = 0, χ‴ = (ŷ − x̂)/d²) the jerk
+    /// is (ŷ − x̂)·ṡ³/d² + λ·x̂: its Y component alone is ṡ³/d², so ṡ ≤ (J·d²)^⅓.
+    #[test]
+    fn the_jerk_cap_at_a_blend_entry_is_the_closed_form() {
+        let (j, d) = (50_000.0, 0.2);
+        let cap = normal_jerk_cap(
+            &jet(
+                [1.0, 0.0, 0.0],
+                [0.0; 3],
+                [-1.0 / (d * d), 1.0 / (d * d), 0.0],
+            ),
+            j,
+            3000.0,
+        );
+        let v = (j * d * d).cbrt();
+        assert!((cap - v * v).abs() <= 1e-9 * v * v, "{cap} vs {}", v * v);
+        // Diagonal in XY: the cross-track jerk splits over X and Y, each 1/√2 of it.
+        let r = std::f64::consts::FRAC_1_SQRT_2;
+        let cap = normal_jerk_cap(
+            &jet([r, r, 0.0], [0.0; 3], [-r / (d * d), r / (d * d), 0.0]),
+            j,
+            3000.0,
+        );
+        let v = (j * d * d / r).cbrt();
+        assert!((cap - v * v).abs() <= 1e-9 * v * v, "{cap} vs {}", v * v);
+    }
+
+    /// A line (no χ‴) has no cap; on a circle of radius r at constant ṡ the jerk is
+    /// ṡ³/r² across the tangent, within the general cap's necessary bound.
+    #[test]
+    fn the_jerk_cap_is_never_below_what_a_motion_can_reach() {
+        let (j, a) = (50_000.0, 3000.0);
+        assert_eq!(
+            normal_jerk_cap(&jet([1.0, 0.0, 0.0], [0.0; 3], [0.0; 3]), j, a),
+            f64::INFINITY
+        );
+        // Unit-speed circle of radius r at the point (r, 0): p′ = ŷ, p″ = −x̂/r, p‴ = −ŷ/r².
+        // At constant ṡ = v the jerk is −ŷ·v³/r², within J while v ≤ (J·r²)^⅓: the cap
+        // must allow at least that.
+        for r in [0.5, 2.0, 20.0] {
+            let cap = normal_jerk_cap(
+                &jet(
+                    [0.0, 1.0, 0.0],
+                    [-1.0 / r, 0.0, 0.0],
+                    [0.0, -1.0 / (r * r), 0.0],
+                ),
+                j,
+                a,
+            );
+            let v = (j * r * r).cbrt();
+            assert!(cap >= v * v, "r {r}: {cap} < {}", v * v);
+        }
+    }
+
+    /// The jerk-limited braking curve: full jerk from rest up to full acceleration, then full
+    /// acceleration; continuous where they meet, and the distances of both phases' closed forms.
+    #[test]
+    fn the_stop_cap_is_the_jerk_limited_braking_curve() {
+        let lim = Limits::default();
+        let line = Shape::Line {
+            c0: geom::V6::zeros(),
+            d: geom::V6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        };
+        let (a, j) = (lim.cart_accel, lim.cart_jerk);
+        assert_eq!(stop_cap(&line, 0.0, &lim), 0.0);
+        // After τ of full jerk: v = Jτ²/2 at d = Jτ³/6.
+        let tau = 0.01;
+        let x = stop_cap(&line, j * tau * tau * tau / 6.0, &lim);
+        assert!((x.sqrt() - j * tau * tau / 2.0).abs() < 1e-9);
+        let d1 = a * a * a / (6.0 * j * j);
+        let (lo, hi) = (
+            stop_cap(&line, d1 * (1.0 - 1e-9), &lim),
+            stop_cap(&line, d1 * (1.0 + 1e-9), &lim),
+        );
+        assert!((hi - lo).abs() < 1e-6 * hi);
+        // Far out, v² grows by 2A per mm.
+        let x = stop_cap(&line, 11.0, &lim) - stop_cap(&line, 10.0, &lim);
+        assert!((x - 2.0 * a).abs() < 1e-6);
+        // Along a diagonal each axis carries 1/√2: the line may brake √2 harder.
+        let r = std::f64::consts::FRAC_1_SQRT_2;
+        let diag = Shape::Line {
+            c0: geom::V6::zeros(),
+            d: geom::V6::new(r, r, 0.0, 0.0, 0.0, 0.0),
+        };
+        assert!(stop_cap(&diag, 5.0, &lim) > stop_cap(&line, 5.0, &lim));
     }
 }

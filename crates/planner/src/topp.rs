@@ -47,6 +47,10 @@ pub(crate) struct GridPoint {
     pub x_joint: f64,
     /// Jerk-derived caps on x (geometric jerk, curvature steps).
     pub x_jerk: f64,
+    /// Speed caps every jerk-limited motion along the path obeys (`Variant::BoundJerk`; the
+    /// planner's own caps are `x_jerk`): where the path's curvature is zero and its third
+    /// derivative is not (the ends of corner blends), `Planner::normal_jerk_cap`.
+    pub x_jbound: f64,
     /// Caps of the envelope only: a blend's share of the feed, then those the profile repair
     /// adds.
     pub x_repair: f64,
@@ -71,6 +75,9 @@ pub(crate) enum Variant {
     Envelope { v: f64, a: f64 },
     /// T*₂: every velocity and acceleration limit exactly, no jerk caps.
     Bound,
+    /// T*₂ with the caps `x_jbound` that every jerk-limited motion obeys: a lower bound of
+    /// any plan under the jerk limits too, and at least T*₂.
+    BoundJerk,
     /// Cartesian limits only (feed, axis accelerations, angles), no joint rows.
     Cartesian,
 }
@@ -85,6 +92,7 @@ impl Variant {
                 (p.x_cart.min(p.x_joint).min(p.x_jerk).min(p.x_repair) * (v * v)).min(p.x_erode)
             }
             Variant::Bound => p.x_cart.min(p.x_joint),
+            Variant::BoundJerk => p.x_cart.min(p.x_joint).min(p.x_jbound),
             Variant::Cartesian => p.x_cart,
         }
     }
@@ -98,7 +106,7 @@ impl Variant {
     fn rows(&self) -> (usize, f64) {
         match *self {
             Variant::Envelope { a, .. } => (0, a),
-            Variant::Bound => (0, 1.0),
+            Variant::Bound | Variant::BoundJerk => (0, 1.0),
             Variant::Cartesian => (CART, 1.0),
         }
     }
@@ -761,6 +769,7 @@ mod tests {
                     x_cart: v * v,
                     x_joint: f64::INFINITY,
                     x_jerk: f64::INFINITY,
+                    x_jbound: f64::INFINITY,
                     x_repair: f64::INFINITY,
                     repaired: false,
                     x_erode: f64::INFINITY,

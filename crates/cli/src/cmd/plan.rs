@@ -63,6 +63,7 @@ impl Totals {
         t.unrepaired += s.unrepaired;
         t.duration_s += s.duration_s;
         t.bound_s += s.bound_s;
+        t.bound_jerk_s += s.bound_jerk_s;
         t.dwell_s += s.dwell_s;
         // The baseline derates each section by its own factor: add derated durations.
         t.cartesian_s += s.derated_cartesian_s();
@@ -335,6 +336,8 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
             "duration_s": s.duration_s,
             "bound_s": s.bound_s,
             "efficiency": eff,
+            "bound_jerk_s": s.bound_jerk_s,
+            "jerk_ceiling": s.jerk_ceiling(),
             "derated_cartesian_s": s.cartesian_s,
             "speedup_over_derated": if s.duration_s > 0.0 { s.cartesian_s / s.duration_s } else { 1.0 },
             "max_path_deviation_mm": r.max_path_deviation_mm,
@@ -358,8 +361,16 @@ pub fn run(args: Args) -> miette::Result<ExitCode> {
         println!("{v}");
     } else {
         println!(
-            "{}: {} blocks, {:.3} s (bound {:.3} s, efficiency {:.3}; derated Cartesian {:.3} s), planned in {:.3} s",
-            prog.name, s.blocks, s.duration_s, s.bound_s, eff, s.cartesian_s, t.planning
+            "{}: {} blocks, {:.3} s (bound {:.3} s, efficiency {:.3}; jerk-aware bound {:.3} s, ceiling {:.3}; derated Cartesian {:.3} s), planned in {:.3} s",
+            prog.name,
+            s.blocks,
+            s.duration_s,
+            s.bound_s,
+            eff,
+            s.bound_jerk_s,
+            s.jerk_ceiling(),
+            s.cartesian_s,
+            t.planning
         );
         if args.verify {
             println!(

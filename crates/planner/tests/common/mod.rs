@@ -71,10 +71,12 @@ pub fn run(moves: &[Move]) -> (Plan, VerifyReport) {
 pub fn figures(name: &str, plan: &Plan, rep: &VerifyReport) -> String {
     let s = &plan.stats;
     format!(
-        "{name}: T {:.4} s, bound {:.4} s, eff {:.4}, derated {:.4} s (×{:.3}), dev {:.2e} mm, feed {:.6}, v {:.6}, a {:.6}, j {:.4}, cart a {:.4} j {:.4}, repairs {}, unrepaired {}, fk fails {}",
+        "{name}: T {:.4} s, bound {:.4} s, eff {:.4}, jerk-aware bound {:.4} s (ceiling {:.4}), derated {:.4} s (×{:.3}), dev {:.2e} mm, feed {:.6}, v {:.6}, a {:.6}, j {:.4}, cart a {:.4} j {:.4}, repairs {}, unrepaired {}, fk fails {}",
         s.duration_s,
         s.bound_s,
         s.efficiency(),
+        s.bound_jerk_s,
+        s.jerk_ceiling(),
         s.derated_cartesian_s(),
         s.derated_cartesian_s() / s.duration_s,
         rep.max_path_deviation_mm,
@@ -103,8 +105,13 @@ pub fn assert_clean(name: &str, plan: &Plan, rep: &VerifyReport, tol: f64) {
     assert!(rep.max_joint_jerk_ratio <= 1.01, "joint j: {f}");
     assert_eq!(plan.stats.unrepaired, 0, "unrepaired: {f}");
     assert!(rep.max_path_deviation_mm <= tol, "deviation: {f}");
+    // T*₂ ≤ the jerk-aware bound ≤ any plan within the jerk limits, this one included.
     assert!(
-        plan.stats.bound_s <= plan.stats.duration_s * (1.0 + 1e-9),
+        plan.stats.bound_s <= plan.stats.bound_jerk_s * (1.0 + 1e-9),
         "bound: {f}"
+    );
+    assert!(
+        plan.stats.bound_jerk_s <= plan.stats.duration_s * (1.0 + 1e-9),
+        "jerk-aware bound: {f}"
     );
 }
