@@ -140,9 +140,9 @@ const SPLINE_GRID_TURN: f64 = 0.02;
 /// |p′|s̈ + (t·p″)ṡ² is at most √3·accel, which bounds |s̈|. So ṡ is at most the positive root
 /// of (‖p‴⊥‖ − 3‖p″⊥‖·|t·p″|/|p′|)·v³ − 3√3·accel·‖p″⊥‖/|p′|·v − √3·jerk (found by Newton's
 /// method from above, so never below it). Where the curvature is zero (p″ ∥ p′ up to
-/// 10⁻⁹ mm⁻¹, whose neglected 3·p″⊥·ṡ·s̈ is below 10⁻⁵ of the jerk limit at any speed and
-/// acceleration the limits allow: the ends of corner blends, of fitted splines clamped G2
-/// onto lines), the jerk is p‴ṡ³ + λ·p′ whatever s̈ and s⃛ are, so its largest axis is at
+/// 10⁻⁹ mm⁻¹, whose neglected 3·p″⊥·ṡ·s̈ is a few 10⁻⁵ of the jerk limit at most at the
+/// speeds and accelerations the limits allow: the ends of corner blends, of fitted splines
+/// clamped G2 onto lines), the jerk is p‴ṡ³ + λ·p′ whatever s̈ and s⃛ are, so its largest axis is at
 /// least ṡ³·m, m = min over λ of ‖p‴ + λ·p′‖∞, and ṡ³ ≤ jerk/m. Both are necessary conditions,
 /// unlike the planner's geometric-jerk caps (`GEOMETRIC_JERK_SHARE`), which leave room for
 /// the s̈ and s⃛ terms; they feed `Variant::BoundJerk`.
@@ -864,6 +864,7 @@ impl<'k> Planner<'k> {
         }
         if self.cfg.figures
             && let Some(last) = self.grid.last_mut()
+            && (last.s - seg.s0).abs() <= 1e-9
         {
             // The join is also this segment's start, where its own jet holds (a corner blend's
             // χ‴ starts there; the line before it has none).
