@@ -111,10 +111,22 @@ fn floor(p: &GridPoint) -> f64 {
 const MIN_STRETCH_WINDOW: f64 = 0.125;
 
 /// Finest grid step near segment ends (mm): dips of the envelope sit at corners, and holding
-/// them for T (`topp::erode`) needs points within ṡ·T of the corner (0.12 mm at 1 mm/s for
+/// them for T (`topp::erode`) needs points within ṡ·T of the corner (0.06 mm at 1 mm/s for
 /// the default T). 0.01 mm cost twice the grid points on dense CAM for no measurable gain
 /// (same efficiency and limit ratios on the corpus programs).
 const FINE_STEP: f64 = 0.05;
+/// …and at most this share of F·T on a segment of feed F (mm/s): at a crawl a whole grid
+/// interval is seconds of motion, and the envelope changes speed across one interval (x is
+/// linear in s between points), so a feed step between two 0.08 mm moves at 0.3 mm/s took
+/// 0.2 s and the moves next to a slower one ran at half their feed (tinyg's song.gcode,
+/// 1 407 notes of 0.04–0.4 mm/s, 349 s against 219 s at its feeds). Measured on the 74
+/// corpus programs (Σ duration): 0.25 → song 279 s; 0.1 → −0.73 % (song 251 s, DXF473
+/// 8 528 → 8 116 s, vcarve −6.5 %); 0.15 +0.03 % on that; 0.07 −0.08 % (a G61 calibration
+/// pattern at F500 −3.7 %); 0.05 −0.04 % more (song +1.8 %, the pattern −1.7 %); 0.03 on
+/// song alone 254 s. No program slower than at `FINE_STEP` alone by more than 0.02 %; 4 %
+/// more grid points in all.
+const SLOW_FINE_SHARE: f64 = 0.05;
+
 /// Fewest grid intervals of a blend (even, so the midpoint, where the blend's χ″ peaks and its
 /// χ‴ changes sign, is a grid point: χ″ is linear on each half, so the rows at the interval
 /// ends bound it). 8 doubled the grid of dense CAM, whose path is all blends of
@@ -247,13 +259,13 @@ fn hardly_turns(a: &geom::V6, b: &geom::V6) -> bool {
 
 /// σ of the grid points of a segment after its start: `n` equal intervals, the first and last
 /// halved repeatedly down to `FINE_STEP` (lines and arcs; blends are already fine).
-fn grid_positions(len: f64, n: usize, kind: SegmentKind) -> Vec<f64> {
+fn grid_positions(len: f64, n: usize, kind: SegmentKind, fine: f64) -> Vec<f64> {
     let h = len / n as f64;
     let mut out = Vec::with_capacity(n + 16);
     let levels = if matches!(kind, SegmentKind::Blend | SegmentKind::Spline) {
         0
     } else {
-        ((h / FINE_STEP).log2().floor().max(0.0) as usize).min(6)
+        ((h / fine).log2().floor().max(0.0) as usize).min(6)
     };
     for k in (1..=levels).rev() {
         out.push(h / f64::powi(2.0, k as i32));
@@ -915,7 +927,9 @@ impl<'k> Planner<'k> {
                 && !self.segs.iter().rev().nth(1).is_some_and(|p| {
                     p.len > 0.0 && reverses(&p.eval(p.s1()).d1, &seg.eval(seg.s0).d1)
                 });
-        let sigmas = grid_positions(seg.len, n, seg.kind);
+        // At a crawl ṡ·T is shorter than `FINE_STEP`: the ends are refined to a share of it.
+        let fine = FINE_STEP.min(SLOW_FINE_SHARE * seg.feed * self.raw.window);
+        let sigmas = grid_positions(seg.len, n, seg.kind, fine);
         let m = sigmas.len();
         for (i, &sigma) in sigmas.iter().enumerate() {
             let i = i + 1;
