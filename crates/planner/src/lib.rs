@@ -73,15 +73,19 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - On 9 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
+//! - On 10 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
 //!   on the blended path: their jerk ceilings are 0.49–0.80 (a 3-D relief raster, bear.nc,
 //!   0.66 against the 0.35 reached; LHchips4 0.75 against 0.38; 3D_Chips 0.75 against 0.44;
-//!   LinuxCNC's random-line and kink stress tests 0.70 and 0.66). Measured against the
-//!   jerk-aware bound, the plans reach 0.95 in all (Σ over the 74; 0.94 against T*₂), and 56 of
-//!   the 74 reach 0.80 of it.
-//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.94 and 55 of them reach 0.80
-//!   (54 with one filter window for every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share on blends and
-//!   quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the envelope at the full
+//!   LinuxCNC's random-line and kink stress tests 0.67 and 0.66). Measured against the
+//!   jerk-aware bound the plans reach 0.95 in all (Σ over the 74; 0.946 against T*₂), and 57
+//!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 8 others under 0.80, a CAM
+//!   relief (headrough.nc, 0.48), an engraving (locket, 0.52), a PCB (TinyPOV, 0.57) and a
+//!   laser raster (la_peinture, 0.74) are corner- or stop-dense, where the jerk-aware bound
+//!   is weak (it caps the speed only where the curvature vanishes and next to stops).
+//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.946 and 56 of them reach 0.80
+//!   (55 with line ends gridded to `FINE_STEP` at any feed, 54 with one filter window for
+//!   every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
+//!   on blends and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the envelope at the full
 //!   acceleration and T = 2A/J; on the 52 measured earlier, 0.81 before arc blending and 0.87
 //!   before repairs were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
 //!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5, 0.82 with the geometric
