@@ -154,10 +154,10 @@ const SPLINE_GRID_TURN: f64 = 0.02;
 /// method from above, so never below it). Where the curvature is zero (p″ ∥ p′ up to
 /// 10⁻⁹ mm⁻¹, whose neglected 3·p″⊥·ṡ·s̈ is a few 10⁻⁵ of the jerk limit at most at the
 /// speeds and accelerations the limits allow: the ends of corner blends, of fitted splines
-/// clamped G2 onto lines), the jerk is p‴ṡ³ + λ·p′ whatever s̈ and s⃛ are, so its largest axis is at
-/// least ṡ³·m, m = min over λ of ‖p‴ + λ·p′‖∞, and ṡ³ ≤ jerk/m. Both are necessary conditions,
-/// unlike the planner's geometric-jerk caps (`GEOMETRIC_JERK_SHARE`), which leave room for
-/// the s̈ and s⃛ terms; they feed `Variant::BoundJerk`.
+/// clamped G2 onto lines), the jerk is p‴ṡ³ + λ·p′ whatever s̈ and s⃛ are, so its largest
+/// axis is at least ṡ³·m, m = min over λ of ‖p‴ + λ·p′‖∞, and ṡ³ ≤ jerk/m. Both are
+/// necessary conditions, unlike the planner's geometric-jerk caps (`GEOMETRIC_JERK_SHARE`),
+/// which leave room for the s̈ and s⃛ terms; they feed `Variant::BoundJerk`.
 fn normal_jerk_cap(jet: &Jet, jerk: f64, accel: f64) -> f64 {
     let p1: Vec3 = jet.d1.fixed_rows::<3>(0).into_owned();
     let p2: Vec3 = jet.d2.fixed_rows::<3>(0).into_owned();
@@ -225,9 +225,9 @@ fn reverses(a: &geom::V6, b: &geom::V6) -> bool {
     na > 0.0 && nb > 0.0 && a.dot(&b) <= -(1.0 - 1e-9) * na * nb
 }
 
-/// The cap on ṡ² at path distance `d` from a stop on a line of shape `shape` (before or after it) that
-/// every motion within the per-axis TCP acceleration and jerk limits obeys when it is at rest
-/// with zero acceleration at the stop: along direction p′ they bound s̈ by A/‖p′‖∞ and s⃛ by
+/// The cap on ṡ² at path distance `d` from a stop on a line of shape `shape` (before or after
+/// it) that every motion within the per-axis TCP acceleration and jerk limits obeys when it
+/// is at rest with zero acceleration at the stop: along direction p′ they bound s̈ by A/‖p′‖∞ and s⃛ by
 /// J/‖p′‖∞, and the fastest such motion d away from rest is full jerk until full
 /// acceleration, then full acceleration (v = (J/2)·(6d/J)^⅔ for d ≤ A³/(6J²), then
 /// v² = v₁² + 2A·(d − d₁) from v₁ = A²/(2J)).
@@ -920,7 +920,7 @@ impl<'k> Planner<'k> {
                 last.x_jerk = last.x_jerk.min(cap);
             }
         }
-        // A line leaving a stop at rest: its departure is jerk-limited (`Planner::stop_caps`).
+        // A line leaving a stop at rest: its departure is jerk-limited (`stop_cap`).
         let departs =
             self.cfg.figures
                 && self.grid.last().is_some_and(|g| g.stop)
@@ -983,7 +983,9 @@ impl<'k> Planner<'k> {
     /// The jerk-limited approach to a stop at the end of line `seg`, just gridded: its points'
     /// `x_jbound` (`stop_cap`). Only where the next segment is known and does not reverse along
     /// the line (through a reversal the acceleration need not vanish at the stop) or the
-    /// stop dwells. The points reach back less than `Config::reserve`, so none is committed.
+    /// stop dwells. Only the window's points get one: a cap missed on a committed point only
+    /// weakens the bound (and binds only within the braking distance from full feed, 19 mm at
+    /// the default limits, inside `Config::reserve`).
     fn approach_caps(&mut self, seg: &Segment) {
         if !matches!(seg.shape, Shape::Line { .. }) {
             return;
