@@ -123,8 +123,8 @@ const FINE_STEP: f64 = 0.05;
 /// corpus programs (Σ duration): 0.25 → song 279 s; 0.1 → −0.73 % (song 251 s, DXF473
 /// 8 528 → 8 116 s, vcarve −6.5 %); 0.15 +0.03 % on that; 0.07 −0.08 % (a G61 calibration
 /// pattern at F500 −3.7 %); 0.05 −0.04 % more (song +1.8 %, the pattern −1.7 %); 0.03 on
-/// song alone 254 s. No program slower than at `FINE_STEP` alone by more than 0.02 %; 4 %
-/// more grid points in all.
+/// song alone 254 s. At 0.05 against `FINE_STEP` alone: −0.85 %, no program slower by more
+/// than 0.11 % (a LED-floor raster, 19.71 → 19.73 s), 10 % more grid points in all.
 const SLOW_FINE_SHARE: f64 = 0.05;
 
 /// Fewest grid intervals of a blend (even, so the midpoint, where the blend's χ″ peaks and its
