@@ -48,8 +48,9 @@ pub(crate) struct GridPoint {
     /// Jerk-derived caps on x (geometric jerk, curvature steps).
     pub x_jerk: f64,
     /// Speed caps every jerk-limited motion along the path obeys (`Variant::BoundJerk`; the
-    /// planner's own caps are `x_jerk`): where the path's curvature is zero and its third
-    /// derivative is not (the ends of corner blends), `Planner::normal_jerk_cap`.
+    /// planner's own caps are `x_jerk`): the cross-track jerk's (`planner::normal_jerk_cap`,
+    /// exact where the curvature is zero, at the ends of corner blends) and the braking
+    /// curve's next to stops that are not reversals (`planner::stop_cap`).
     pub x_jbound: f64,
     /// Caps of the envelope only: a blend's share of the feed, then those the profile repair
     /// adds.
