@@ -68,8 +68,8 @@
 //!    acceleration, so it is under the jerk-limited braking curve. T*₂ ≤ it ≤ any jerk-limited
 //!    plan, this one included (asserted on every test program, the property tests and the
 //!    corpus programs); T*₂ / it (`Stats::jerk_ceiling`) is the highest efficiency any
-//!    jerk-limited plan of this path can reach. It is a lower bound, not an optimum (notes-
-//!    planning.md §6 calls that T*₃): away from those points it is T*₂.
+//!    jerk-limited plan of this path can reach. It is a lower bound, not an optimum
+//!    (`notes-planning.md` §6 calls that T*₃): where the curvature is large it is near T*₂.
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
@@ -81,13 +81,13 @@
 //!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 8 others under 0.80, a CAM
 //!   relief (headrough.nc, 0.48), an engraving (locket, 0.52), a PCB (TinyPOV, 0.57) and a
 //!   laser raster (la_peinture, 0.74) are corner- or stop-dense, where the jerk-aware bound
-//!   is weak (it caps the speed only where the curvature vanishes and next to stops).
+//!   is weak (its caps bind where the curvature nearly vanishes and next to stops).
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.946 and 56 of them reach 0.80
 //!   (55 with line ends gridded to `FINE_STEP` at any feed, 54 with one filter window for
 //!   every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
-//!   on blends and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the envelope at the full
-//!   acceleration and T = 2A/J; on the 52 measured earlier, 0.81 before arc blending and 0.87
-//!   before repairs were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
+//!   on blends and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the
+//!   envelope at the full acceleration and T = 2A/J; on the 52 measured earlier, 0.81 before
+//!   arc blending and 0.87 before repairs were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
 //!   (`communicator.nc`, 4 335 arcs, 0.49 → 0.70, 0.79 at k = 0.5, 0.82 with the geometric
 //!   share at 0.7; `birthday.nc` 0.62 → 0.87; `Alien.tap`, arcs with 0.3 µm moves between
 //!   them, 0.85 → 0.95). A corner or a curvature step within 0.01 mm still caps
