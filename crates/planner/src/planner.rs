@@ -258,7 +258,7 @@ fn hardly_turns(a: &geom::V6, b: &geom::V6) -> bool {
 }
 
 /// σ of the grid points of a segment after its start: `n` equal intervals, the first and last
-/// halved repeatedly down to `FINE_STEP` (lines and arcs; blends are already fine).
+/// halved repeatedly down to `fine` (lines and arcs; blends are already fine).
 fn grid_positions(len: f64, n: usize, kind: SegmentKind, fine: f64) -> Vec<f64> {
     let h = len / n as f64;
     let mut out = Vec::with_capacity(n + 16);
@@ -875,11 +875,12 @@ impl<'k> Planner<'k> {
             }
         }
         if self.cfg.figures
+            && !matches!(seg.shape, Shape::Line { .. })
             && let Some(last) = self.grid.last_mut()
             && (last.s - seg.s0).abs() <= 1e-9
         {
             // The join is also this segment's start, where its own jet holds (a corner blend's
-            // χ‴ starts there; the line before it has none).
+            // χ‴ starts there; the line before it has none, nor has a line itself).
             last.x_jbound = last.x_jbound.min(normal_jerk_cap(
                 &seg.eval(seg.s0),
                 self.lim.cart_jerk,
