@@ -225,12 +225,26 @@ fn reverses(a: &geom::V6, b: &geom::V6) -> bool {
     na > 0.0 && nb > 0.0 && a.dot(&b) <= -(1.0 - 1e-9) * na * nb
 }
 
+/// The fastest speed of one axis `dist` away from a point where it is at rest with zero
+/// acceleration, moving monotonically (towards it or away from it), within acceleration `a`
+/// and jerk `j`: full jerk until full acceleration, then full acceleration (v = (j/2)·(6d/j)^⅔
+/// for d ≤ a³/(6j²), then v² = v₁² + 2a·(d − d₁) from v₁ = a²/(2j)). Reachability backwards
+/// (or forwards) in time from the rest state: no motion covers `dist` from it faster.
+fn brake(dist: f64, a: f64, j: f64) -> f64 {
+    let d = dist.max(0.0);
+    let d1 = a * a * a / (6.0 * j * j);
+    if d <= d1 {
+        0.5 * j * (6.0 * d / j).powf(2.0 / 3.0)
+    } else {
+        let v1 = a * a / (2.0 * j);
+        (v1 * v1 + 2.0 * a * (d - d1)).sqrt()
+    }
+}
+
 /// The cap on ṡ² at path distance `d` from a stop on a line of shape `shape` (before or after
 /// it) that every motion within the per-axis TCP acceleration and jerk limits obeys when it
-/// is at rest with zero acceleration at the stop: along direction p′ they bound s̈ by A/‖p′‖∞ and s⃛ by
-/// J/‖p′‖∞, and the fastest such motion d away from rest is full jerk until full
-/// acceleration, then full acceleration (v = (J/2)·(6d/J)^⅔ for d ≤ A³/(6J²), then
-/// v² = v₁² + 2A·(d − d₁) from v₁ = A²/(2J)).
+/// is at rest with zero acceleration at the stop: its fastest axis (‖p′‖∞ = m) moves m·d
+/// from rest, at most at `brake`(m·d) (the same as s̈ bounded by A/m and s⃛ by J/m).
 fn stop_cap(shape: &Shape, d: f64, lim: &Limits) -> f64 {
     let Shape::Line { d: dir, .. } = *shape else {
         return f64::INFINITY;
@@ -239,16 +253,146 @@ fn stop_cap(shape: &Shape, d: f64, lim: &Limits) -> f64 {
     if m <= 0.0 || d.is_nan() {
         return f64::INFINITY;
     }
-    let (a, j) = (lim.cart_accel / m, lim.cart_jerk / m);
-    let d = d.max(0.0);
-    let d1 = a * a * a / (6.0 * j * j);
-    if d <= d1 {
-        let v = 0.5 * j * (6.0 * d / j).powf(2.0 / 3.0);
-        v * v
+    let v = brake(m * d, lim.cart_accel, lim.cart_jerk) / m;
+    v * v
+}
+
+/// The least distance in which a motion within acceleration `a` and jerk `j` gains `dv` of
+/// speed before reaching speed `vc` with zero acceleration (a crest): before the crest its
+/// acceleration is at most min(a, j·τ) τ earlier, so its speed is at least vc − jτ²/2, then
+/// linearly less; the distance is the integral of that least speed until it has fallen by
+/// `dv`. By symmetry also the least distance in which it loses `dv` after a crest.
+fn crest_dist(vc: f64, dv: f64, a: f64, j: f64) -> f64 {
+    let dv = dv.max(0.0);
+    let dv1 = a * a / (2.0 * j);
+    if dv <= dv1 {
+        let t = (2.0 * dv / j).sqrt();
+        vc * t - j * t * t * t / 6.0
     } else {
-        let v1 = a * a / (2.0 * j);
-        v1 * v1 + 2.0 * a * (d - d1)
+        let t1 = a / j;
+        let t2 = (dv - dv1) / a;
+        vc * t1 - j * t1 * t1 * t1 / 6.0 + (vc - dv1) * t2 - 0.5 * a * t2 * t2
     }
+}
+
+/// The highest speed a one-dimensional motion within acceleration `a` and jerk `j` can reach
+/// anywhere between two points `len` apart where it is at most `v1` and `v2` (∞ where it
+/// finds no cap below `vmax`). Above both, its highest speed is at a crest (zero
+/// acceleration), which needs `crest_dist` on either side: the largest vc with
+/// crest_dist(vc, vc − v1) + crest_dist(vc, vc − v2) ≤ len (increasing in vc: bisection).
+fn crest_cap(v1: f64, v2: f64, len: f64, a: f64, j: f64, vmax: f64) -> f64 {
+    let need = |vc: f64| crest_dist(vc, vc - v1, a, j) + crest_dist(vc, vc - v2, a, j);
+    let lo = v1.max(v2);
+    if lo.is_nan() || lo >= vmax || need(vmax) <= len {
+        return f64::INFINITY;
+    }
+    if need(lo) >= len {
+        return lo;
+    }
+    let (mut lo, mut hi) = (lo, vmax);
+    while hi - lo > 1e-9 * hi {
+        let mid = 0.5 * (lo + hi);
+        if need(mid) <= len {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// A direction of the TCP's position (`dir`, ‖dir‖₁ = 1, so that the per-axis limits bound
+/// dir·p̈ by A and dir·p⃛ by J) along which it is at rest with zero acceleration at position
+/// dir·p = `at`, moving in direction `sign` on one side of it (`Planner::approach_rest`).
+#[derive(Debug, Clone, Copy)]
+struct Rest {
+    dir: Vec3,
+    at: f64,
+    sign: f64,
+}
+
+impl Rest {
+    /// The rest at `c` of the direction ⊥ `rest` (unit-σ TCP directions) along which a motion
+    /// in direction `moving` is fastest for the per-axis limits: dir maximises |dir·moving|
+    /// over ‖dir‖₁ = 1, dir·rest = 0, a linear function on a polygon, so at one of its
+    /// vertices, which lie where one coordinate of dir is zero. `None` where `moving` has no
+    /// part across `rest` (a reversal, a straight join).
+    fn across(rest: &Vec3, moving: &Vec3, c: &Vec3) -> Option<Rest> {
+        let mut best: Option<(f64, Vec3)> = None;
+        let mut consider = |w: Vec3| {
+            let n = w.abs().sum();
+            if n > 0.0 {
+                let w = w / n;
+                let e = w.dot(moving).abs();
+                if e > 1e-9 && best.is_none_or(|b| e > b.0) {
+                    best = Some((e, w));
+                }
+            }
+        };
+        for k in 0..3 {
+            if rest[k] == 0.0 {
+                consider(Vec3::ith(k, 1.0));
+            }
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let mut w = Vec3::zeros();
+            w[i] = rest[j];
+            w[j] = -rest[i];
+            consider(w);
+        }
+        let (_, dir) = best?;
+        Some(Rest {
+            dir,
+            at: dir.dot(c),
+            sign: dir.dot(moving).signum(),
+        })
+    }
+}
+
+/// The TCP part of a 6-vector.
+fn tcp(v: &geom::V6) -> Vec3 {
+    v.fixed_rows::<3>(0).into_owned()
+}
+
+/// Whether the TCP moves monotonically along `r.dir` in direction `r.sign` (or rests) all
+/// along `seg`: a line's p′ is constant, a corner blend's p′ = u1 + w·(u2 − u1) with w
+/// rising from 0 to 1, so between its ends', and a fitted cubic's dir·p′ is a quadratic in σ,
+/// whose least on [0, len] is at an end or at its vertex. Arcs and quintic blends are not
+/// followed (their caps are left out, which only weakens the bound).
+fn monotone(seg: &Segment, r: &Rest) -> bool {
+    let along = |v: &geom::V6| r.dir.dot(&tcp(v)) * r.sign;
+    match seg.shape {
+        Shape::Line { d, .. } => along(&d) >= 0.0,
+        Shape::Corner { u1, u2, .. } => along(&u1) >= 0.0 && along(&u2) >= 0.0,
+        Shape::Cubic { c, .. } => {
+            // f(σ) = c₁ + 2c₂σ + 3c₃σ² along dir.
+            let (a, b, c) = (3.0 * along(&c[3]), 2.0 * along(&c[2]), along(&c[1]));
+            let l = seg.len;
+            let vertex = -b / (2.0 * a);
+            c >= 0.0
+                && c + b * l + a * l * l >= 0.0
+                && (a == 0.0 || !(vertex > 0.0 && vertex < l) || c - b * b / (4.0 * a) >= 0.0)
+        }
+        _ => false,
+    }
+}
+
+/// The cap on ṡ² at a point of jet `jet` from rest `r` (`brake` of the distance along r.dir,
+/// over |r.dir·p′|), ∞ where the TCP does not move along r.dir; and whether the cap can bind
+/// anywhere further from the rest (no direction of ‖dir‖₁ = 1 moves faster than the largest
+/// feed).
+fn rest_cap(jet: &Jet, r: &Rest, lim: &Limits) -> (f64, bool) {
+    let v = brake(
+        (r.dir.dot(&tcp(&jet.x)) - r.at).abs(),
+        lim.cart_accel,
+        lim.cart_jerk,
+    );
+    let p1 = r.dir.dot(&tcp(&jet.d1)).abs();
+    let cap = if p1 > 0.0 {
+        (v / p1).powi(2)
+    } else {
+        f64::INFINITY
+    };
+    (cap, v < lim.max_feed)
 }
 
 /// Whether the TCP directions of two path tangents differ by less than `SPLINE_GRID_TURN`.
@@ -555,6 +699,9 @@ pub struct Planner<'k> {
     out: VecDeque<Knot>,
     finished: bool,
     last_check: f64,
+    /// TCP axes that left rest with zero acceleration and have moved monotonically since
+    /// (`rest_cap`, with figures only).
+    departures: Vec<Rest>,
     /// Lookup hints of `segment_at`, `joint_derivatives` and `check_crossings`.
     hints: [Cell<usize>; 3],
     stats: Stats,
@@ -607,6 +754,7 @@ impl<'k> Planner<'k> {
             out: VecDeque::new(),
             finished: false,
             last_check: f64::NEG_INFINITY,
+            departures: Vec::new(),
             hints: [Cell::new(0), Cell::new(0), Cell::new(0)],
             stats: Stats::default(),
         })
@@ -928,6 +1076,17 @@ impl<'k> Planner<'k> {
                 && !self.segs.iter().rev().nth(1).is_some_and(|p| {
                     p.len > 0.0 && reverses(&p.eval(p.s1()).d1, &seg.eval(seg.s0).d1)
                 });
+        if self.cfg.figures {
+            // Axes that left rest keep their caps while they move on monotonically; an axis
+            // that rests along the first line of a corner blend and moves along the second
+            // leaves rest with zero acceleration at the blend's start (`rest_cap`).
+            self.departures.retain(|r| monotone(&seg, r));
+            if let Shape::Corner { c, u1, u2, .. } = seg.shape
+                && let Some(r) = Rest::across(&tcp(&u1), &tcp(&u2), &tcp(&c))
+            {
+                self.departures.push(r);
+            }
+        }
         // At a crawl ṡ·T is shorter than `FINE_STEP`: the ends are refined to a share of it.
         let fine = FINE_STEP.min(SLOW_FINE_SHARE * seg.feed * self.raw.window);
         let sigmas = grid_positions(seg.len, n, seg.kind, fine);
@@ -969,6 +1128,14 @@ impl<'k> Planner<'k> {
             if departs {
                 gp.x_jbound = gp.x_jbound.min(stop_cap(&seg.shape, s - seg.s0, &self.lim));
             }
+            if !self.departures.is_empty() {
+                let (jet, lim) = (seg.eval(s), &self.lim);
+                self.departures.retain(|r| {
+                    let (cap, binds) = rest_cap(&jet, r, lim);
+                    gp.x_jbound = gp.x_jbound.min(cap);
+                    binds
+                });
+            }
             let stops = gp.stop;
             self.push_point(gp, ex);
             if stops && self.cfg.figures {
@@ -978,7 +1145,48 @@ impl<'k> Planner<'k> {
                 self.plan_window(false)?;
             }
         }
+        // An axis that moves along the first line of a corner blend and rests along the
+        // second comes to rest with zero acceleration at the blend's end.
+        if self.cfg.figures
+            && let Shape::Corner { c, u1, u2, .. } = seg.shape
+            && let Some(r) = Rest::across(&tcp(&u2), &tcp(&u1), &tcp(&c))
+        {
+            self.approach_rest(&r, seg.s1());
+        }
         Ok(())
+    }
+
+    /// The approach of an axis to its rest `r` at path parameter `s_rest` (the end of the last
+    /// segment): `rest_cap` on the window's points before it, back through the segments along
+    /// which the axis moves monotonically towards it, as far as the cap can bind. Like
+    /// `approach_caps`, only the window's points after its committed start get one.
+    fn approach_rest(&mut self, r: &Rest, s_rest: f64) {
+        let Some(mut j) = self.segs.len().checked_sub(1) else {
+            return;
+        };
+        let mut i = self.grid.len();
+        while i > self.w0 + 1 {
+            i -= 1;
+            let s = self.grid[i].s;
+            if s >= s_rest {
+                continue;
+            }
+            while j > 0 && self.segs[j].s0 > s {
+                j -= 1;
+                if !monotone(&self.segs[j], r) {
+                    return;
+                }
+            }
+            if self.segs[j].s0 > s {
+                return;
+            }
+            let (cap, binds) = rest_cap(&self.segs[j].eval(s), r, &self.lim);
+            let g = &mut self.grid[i];
+            g.x_jbound = g.x_jbound.min(cap);
+            if !binds {
+                return;
+            }
+        }
     }
 
     /// The jerk-limited approach to a stop at the end of line `seg`, just gridded: its points'
@@ -1474,6 +1682,7 @@ impl<'k> Planner<'k> {
             }
         }
         // The bound again under the caps every jerk-limited motion obeys (same rows).
+        self.crest_caps(n);
         self.aux.resolve(
             &self.grid[w0..],
             Variant::BoundJerk,
@@ -1483,6 +1692,53 @@ impl<'k> Planner<'k> {
         );
         self.stats.bound_jerk_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
         self.x0_bound_jerk = self.aux.x[kc];
+    }
+
+    /// The crest caps of the window's lines (`crest_cap`): along a line the TCP's acceleration
+    /// is p′·s̈ and its jerk p′·s⃛, so ṡ is a one-dimensional motion within A/‖p′‖∞ and
+    /// J/‖p′‖∞, at most the caps of its end points there (the feed, the joints' velocity, the
+    /// jerk-aware caps, zero at a stop), which every plan obeys. A short rapid between two
+    /// slow feeds cannot rise as high as T*₂'s triangle. Recomputed per window from the ends'
+    /// caps (a line's crest cap is only on its interior points, never an end of another).
+    fn crest_caps(&mut self, n: usize) {
+        let w0 = self.w0;
+        let grid = &mut self.grid[w0..w0 + n];
+        let (a, j, vmax) = (self.lim.cart_accel, self.lim.cart_jerk, self.lim.max_feed);
+        let cap = |g: &GridPoint| {
+            if g.stop {
+                0.0
+            } else {
+                g.x_cart.min(g.x_joint).min(g.x_jbound).sqrt()
+            }
+        };
+        for seg in &self.segs {
+            let Shape::Line { d, .. } = seg.shape else {
+                continue;
+            };
+            let m = d.fixed_rows::<3>(0).amax();
+            let i0 = grid.partition_point(|g| g.s < seg.s0 - 1e-9);
+            let i1 = grid.partition_point(|g| g.s <= seg.s1() + 1e-9);
+            if m <= 0.0 || i1 < i0 + 3 {
+                continue;
+            }
+            let i1 = i1 - 1;
+            if (grid[i0].s - seg.s0).abs() > 1e-9 || (grid[i1].s - seg.s1()).abs() > 1e-9 {
+                continue;
+            }
+            let v = crest_cap(
+                cap(&grid[i0]),
+                cap(&grid[i1]),
+                seg.len,
+                a / m,
+                j / m,
+                vmax / m,
+            );
+            if v.is_finite() {
+                for g in &mut grid[i0 + 1..i1] {
+                    g.x_jbound = g.x_jbound.min(v * v);
+                }
+            }
+        }
     }
 
     /// Checks the filtered profile where it crosses grid points between two knots (a blend can
@@ -1778,5 +2034,187 @@ mod tests {
             d: geom::V6::new(r, r, 0.0, 0.0, 0.0, 0.0),
         };
         assert!(stop_cap(&diag, 5.0, &lim) > stop_cap(&line, 5.0, &lim));
+    }
+
+    fn seg(shape: Shape, len: f64) -> Segment {
+        Segment {
+            shape,
+            kind: SegmentKind::Line,
+            len,
+            s0: 0.0,
+            feed: 100.0,
+            ang_feed: 1.0,
+            stop: None,
+            line: 1,
+            moves: (0, 0),
+            rapid: false,
+            coarse: false,
+        }
+    }
+
+    fn v6(a: [f64; 3]) -> geom::V6 {
+        geom::V6::new(a[0], a[1], a[2], 0.0, 0.0, 0.0)
+    }
+
+    /// X into Y: X comes to rest (dir x̂, all of the incoming motion); X into the XY diagonal:
+    /// the direction across the diagonal of least ‖·‖₁ that the X motion moves along is
+    /// (x̂ − ŷ)/2, which carries half of it; a reversal or a straight join has none.
+    #[test]
+    fn a_corner_rests_the_direction_across_its_outgoing_line() {
+        let (x, y) = (Vec3::x(), Vec3::y());
+        let c = Vec3::new(3.0, 4.0, 5.0);
+        let r = Rest::across(&y, &x, &c).unwrap();
+        assert!(
+            (r.dir - x).norm() < 1e-15 && r.at == 3.0 && r.sign == 1.0,
+            "{r:?}"
+        );
+        let r = Rest::across(&y, &(-x), &c).unwrap();
+        assert!(r.dir.dot(&(-x)) * r.sign == 1.0, "{r:?}");
+        let diag = (x + y).normalize();
+        let r = Rest::across(&diag, &x, &c).unwrap();
+        assert!(r.dir.dot(&diag).abs() < 1e-15, "{r:?}");
+        assert!((r.dir.abs().sum() - 1.0).abs() < 1e-15);
+        assert!((r.dir.dot(&x) * r.sign - 0.5).abs() < 1e-15, "{r:?}");
+        assert!(Rest::across(&x, &(-x), &c).is_none());
+        assert!(Rest::across(&x, &x, &c).is_none());
+    }
+
+    /// A line towards the rest and a corner blend whose ends both move towards it are
+    /// monotone; a blend that turns back along dir is not; a cubic whose dir·p′ dips below
+    /// zero inside its span (and only there) is not, the same cubic on a shorter span is.
+    #[test]
+    fn monotone_follows_lines_blends_and_cubics() {
+        let r = Rest {
+            dir: Vec3::x(),
+            at: 0.0,
+            sign: 1.0,
+        };
+        let line = |d: [f64; 3]| {
+            seg(
+                Shape::Line {
+                    c0: v6([0.0; 3]),
+                    d: v6(d),
+                },
+                1.0,
+            )
+        };
+        assert!(monotone(&line([1.0, 0.0, 0.0]), &r));
+        assert!(monotone(&line([0.0, 1.0, 0.0]), &r));
+        assert!(!monotone(&line([-1.0, 0.0, 0.0]), &r));
+        let corner = |u1: [f64; 3], u2: [f64; 3]| {
+            seg(
+                Shape::Corner {
+                    c: v6([0.0; 3]),
+                    u1: v6(u1),
+                    u2: v6(u2),
+                    d: 0.1,
+                },
+                0.2,
+            )
+        };
+        assert!(monotone(&corner([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), &r));
+        assert!(!monotone(&corner([0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]), &r));
+        // dir·p′ = (σ − 1)² − 0.01: negative on (0.9, 1.1) only.
+        let cubic = |len: f64| {
+            seg(
+                Shape::Cubic {
+                    c: [
+                        v6([0.0; 3]),
+                        v6([0.99, 0.0, 0.0]),
+                        v6([-1.0, 0.0, 0.0]),
+                        v6([1.0 / 3.0, 0.0, 0.0]),
+                    ],
+                    speed: 1.0,
+                },
+                len,
+            )
+        };
+        assert!(!monotone(&cubic(2.0), &r));
+        assert!(monotone(&cubic(0.85), &r));
+        let helix = Shape::Helix {
+            c: Vec3::zeros(),
+            u: Vec3::x(),
+            v: Vec3::y(),
+            n: Vec3::z(),
+            r0: 1.0,
+            dr: 0.0,
+            k: 0.0,
+            w: 1.0,
+            a0: Vec3::zeros(),
+            da: Vec3::zeros(),
+        };
+        assert!(!monotone(&seg(helix, 1.0), &r));
+    }
+
+    /// Along x̂ at distance d from a rest of x̂, the cap is the braking curve; along the
+    /// diagonal the X axis carries 1/√2 of ṡ, so ṡ may be √2 times the X axis's speed; past the
+    /// braking distance from the largest feed the cap no longer binds.
+    #[test]
+    fn the_rest_cap_is_the_braking_curve_along_its_direction() {
+        let lim = Limits::default();
+        let r = Rest {
+            dir: Vec3::x(),
+            at: 10.0,
+            sign: 1.0,
+        };
+        let at = |x: f64, d1: [f64; 3]| Jet {
+            x: v6([x, 7.0, -3.0]),
+            d1: v6(d1),
+            d2: v6([0.0; 3]),
+            d3: v6([0.0; 3]),
+        };
+        for d in [0.001, 0.1, 2.0, 10.0] {
+            let (cap, binds) = rest_cap(&at(10.0 - d, [1.0, 0.0, 0.0]), &r, &lim);
+            let v = brake(d, lim.cart_accel, lim.cart_jerk);
+            assert!(
+                (cap - v * v).abs() <= 1e-12 * v * v,
+                "{d}: {cap} vs {}",
+                v * v
+            );
+            assert_eq!(binds, v < lim.max_feed);
+            let k = std::f64::consts::FRAC_1_SQRT_2;
+            let (cap, _) = rest_cap(&at(10.0 - d, [k, k, 0.0]), &r, &lim);
+            assert!((cap - 2.0 * v * v).abs() <= 1e-9 * v * v);
+        }
+        assert_eq!(
+            rest_cap(&at(5.0, [0.0, 1.0, 0.0]), &r, &lim).0,
+            f64::INFINITY
+        );
+        assert!(!rest_cap(&at(-100.0, [1.0, 0.0, 0.0]), &r, &lim).1);
+    }
+
+    /// Stop to stop (both ends at rest) a crest vc ≤ A²/(2J) above them needs 2·(2/3)·vc·τ,
+    /// τ = √(2vc/J) of path, so vc = (3·len/4)^⅔·(J/2)^⅓; a motion that gets there (jerk +J then
+    /// −J up to the crest and mirrored) is never capped below its crest; a rapid long enough
+    /// to reach the largest feed has no cap; ends too close for any crest cap at the higher.
+    #[test]
+    fn the_crest_cap_is_the_jerk_limited_peak_between_two_slow_points() {
+        let (a, j, vmax) = (3000.0, 50_000.0, 333.0);
+        let len = 0.5;
+        let v = crest_cap(0.0, 0.0, len, a, j, vmax);
+        let closed = (0.75 * len).powf(2.0 / 3.0) * (0.5 * j).cbrt();
+        assert!(closed < a * a / (2.0 * j));
+        assert!((v - closed).abs() <= 1e-6 * closed, "{v} vs {closed}");
+        // Feasible: from v1 at zero acceleration, jerk J for τ and −J for τ: the crest is
+        // v1 + Jτ² at zero acceleration after 2·(v1·τ + Jτ³/6 + (v1 + Jτ²/2)·τ + Jτ³/2 − Jτ³/6).
+        for (v1, tau) in [(0.0f64, 0.01f64), (100.0, 0.02), (50.0, 0.05)] {
+            let half = v1 * tau
+                + j * tau.powi(3) / 6.0
+                + (v1 + 0.5 * j * tau * tau) * tau
+                + 0.5 * j * tau.powi(3)
+                - j * tau.powi(3) / 6.0;
+            let crest = v1 + j * tau * tau;
+            let v = crest_cap(v1, v1, 2.0 * half, a, j, vmax);
+            assert!(v >= crest * (1.0 - 1e-9), "{v1} {tau}: {v} < {crest}");
+        }
+        assert_eq!(crest_cap(100.0, 100.0, 100.0, a, j, vmax), f64::INFINITY);
+        assert_eq!(crest_cap(10.0, 100.0, 1e-3, a, j, vmax), 100.0);
+        // crest_dist is continuous where the jerk phase reaches full acceleration.
+        let dv1 = a * a / (2.0 * j);
+        let (lo, hi) = (
+            crest_dist(200.0, dv1 * (1.0 - 1e-9), a, j),
+            crest_dist(200.0, dv1 * (1.0 + 1e-9), a, j),
+        );
+        assert!((hi - lo).abs() < 1e-6 * hi);
     }
 }
