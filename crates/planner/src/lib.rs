@@ -64,8 +64,14 @@
 //!    jerk-aware bound, T*₂ under speed caps that every motion within the TCP's per-axis jerk
 //!    and acceleration limits obeys on this path (`Stats::bound_jerk_s`): across the tangent
 //!    the jerk is p‴⊥ṡ³ + 3p″⊥ṡs̈, exactly p‴⊥ṡ³ where the curvature is zero (the ends of
-//!    corner blends), and near a stop that is not a reversal the motion is at rest with zero
-//!    acceleration, so it is under the jerk-limited braking curve. T*₂ ≤ it ≤ any jerk-limited
+//!    corner blends); near a stop that is not a reversal the motion is at rest with zero
+//!    acceleration, so it is under the jerk-limited braking curve; at a corner blend the
+//!    direction across its outgoing line (of least ‖·‖₁ for the incoming motion) comes to
+//!    rest with zero acceleration at the blend's end, and the one across the incoming line
+//!    leaves rest at its start, so the TCP's motion along it is under the braking curve for
+//!    as far as it moves monotonically along it (lines, blends, fitted cubics); and along a
+//!    line ṡ is a one-dimensional jerk-limited motion, which between the caps of the line's
+//!    ends cannot rise above the crest it has room for. T*₂ ≤ it ≤ any jerk-limited
 //!    plan, this one included (asserted on every test program, the property tests and the
 //!    corpus programs); T*₂ / it (`Stats::jerk_ceiling`) is the highest efficiency any
 //!    jerk-limited plan of this path can reach. It is a lower bound, not an optimum
@@ -73,15 +79,19 @@
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - On 10 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
-//!   on the blended path: their jerk ceilings are 0.49–0.80 (a 3-D relief raster, bear.nc,
-//!   0.66 against the 0.35 reached; LHchips4 0.75 against 0.38; 3D_Chips 0.75 against 0.44;
-//!   LinuxCNC's random-line and kink stress tests 0.67 and 0.66). Measured against the
-//!   jerk-aware bound the plans reach 0.95 in all (Σ over the 74; 0.946 against T*₂), and 57
-//!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 8 others under 0.80, a CAM
-//!   relief (headrough.nc, 0.48), an engraving (locket, 0.52), a PCB (TinyPOV, 0.57) and a
-//!   laser raster (la_peinture, 0.74) are corner- or stop-dense, where the jerk-aware bound
-//!   is weak (its caps bind where the curvature nearly vanishes and next to stops).
+//! - On 13 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
+//!   on the blended path: their jerk ceilings are 0.36–0.78 (a 3-D relief raster, bear.nc,
+//!   0.55 against the 0.35 reached; a CAM relief, headrough.nc, 0.72 against 0.48; an
+//!   engraving, locket, 0.78 against 0.52; LHchips4 0.66 against 0.38; 3D_Chips 0.62 against
+//!   0.44; LinuxCNC's random-line and kink stress tests 0.36 and 0.38). Measured against the
+//!   jerk-aware bound the plans reach 0.958 in all (Σ over the 74; 0.946 against T*₂), and 59
+//!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 5 others under 0.80, a PCB
+//!   (TinyPOV, 0.57 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
+//!   0.74 against 0.91) dense in feed changes between G1 and G0, and a 25.4 mm square at
+//!   the largest feed (UGS's mixing_units, 0.62 against 0.86) all corners, where the FIR
+//!   filter holds every dip for its window; a CamBam profile of plunges, rapids and one arc
+//!   (Alien_Face) reaches 0.79; LinuxCNC's spiral test of 0.01 mm chords 0.38 against a
+//!   ceiling of 0.97, the bound being weak where the curvature is large.
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.946 and 56 of them reach 0.80
 //!   (55 with line ends gridded to `FINE_STEP` at any feed, 54 with one filter window for
 //!   every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share

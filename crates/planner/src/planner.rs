@@ -480,9 +480,10 @@ pub struct Stats {
     pub duration_s: f64,
     /// T*₂: time-optimal duration under the same velocity and acceleration limits, no jerk.
     pub bound_s: f64,
-    /// T*₂ with the speed caps every jerk-limited motion along the path obeys (zero curvature
-    /// under a third derivative, `normal_jerk_cap`): no plan within the jerk limits can beat
-    /// it either, so bound_s / bound_jerk_s is the highest efficiency any such plan can reach.
+    /// T*₂ with the speed caps every jerk-limited motion along the path obeys (`x_jbound`:
+    /// `normal_jerk_cap`, `stop_cap`, `rest_cap`, `crest_cap`): no plan within the jerk limits
+    /// can beat it either, so bound_s / bound_jerk_s is the highest efficiency any such plan
+    /// can reach.
     pub bound_jerk_s: f64,
     /// Duration of the Cartesian-only plan (feed, axis and angular limits), before derating.
     pub cartesian_s: f64,

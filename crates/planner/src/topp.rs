@@ -49,8 +49,10 @@ pub(crate) struct GridPoint {
     pub x_jerk: f64,
     /// Speed caps every jerk-limited motion along the path obeys (`Variant::BoundJerk`; the
     /// planner's own caps are `x_jerk`): the cross-track jerk's (`planner::normal_jerk_cap`,
-    /// exact where the curvature is zero, at the ends of corner blends) and the braking
-    /// curve's next to stops that are not reversals (`planner::stop_cap`).
+    /// exact where the curvature is zero, at the ends of corner blends), the braking curve's
+    /// next to stops that are not reversals (`planner::stop_cap`) and next to the rests of
+    /// the directions across a corner's lines (`planner::rest_cap`), and the crests a line has
+    /// room for between its ends' caps (`planner::crest_cap`).
     pub x_jbound: f64,
     /// Caps of the envelope only: a blend's share of the feed, then those the profile repair
     /// adds.
