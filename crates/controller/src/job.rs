@@ -69,6 +69,8 @@ pub struct Record {
     pub planned_s: f64,
     /// Time-optimal bound without jerk (s).
     pub bound_s: f64,
+    /// Jerk-aware lower bound (s): no plan within the jerk limits is shorter.
+    pub bound_jerk_s: f64,
     /// Derated Cartesian baseline (s).
     pub derated_s: f64,
     /// Moves planned.
@@ -266,6 +268,7 @@ impl<'a, 'k> Trajectory<'a, 'k> {
             let s = p.stats();
             self.record.planned_s += s.duration_s;
             self.record.bound_s += s.bound_s;
+            self.record.bound_jerk_s += s.bound_jerk_s;
             self.record.derated_s += s.derated_cartesian_s();
             self.record.blocks += s.blocks;
         }
@@ -529,6 +532,11 @@ pub struct Outcome {
     pub bound_s: f64,
     /// bound / planned.
     pub efficiency: f64,
+    /// Jerk-aware lower bound (s; the planner's `Stats::bound_jerk_s`).
+    pub bound_jerk_s: f64,
+    /// bound / jerk-aware bound: the highest efficiency a plan within the jerk limits can
+    /// reach on this path.
+    pub jerk_ceiling: f64,
     /// A Cartesian-only planner derated to respect every joint limit (s).
     pub derated_cartesian_s: f64,
     /// Contour error of the executed path (µm).
@@ -583,6 +591,12 @@ pub fn outcome(
         bound_s: record.bound_s,
         efficiency: if record.planned_s > 0.0 {
             record.bound_s / record.planned_s
+        } else {
+            1.0
+        },
+        bound_jerk_s: record.bound_jerk_s,
+        jerk_ceiling: if record.bound_jerk_s > 0.0 {
+            record.bound_s / record.bound_jerk_s
         } else {
             1.0
         },

@@ -283,6 +283,10 @@ fn print_summary(name: &str, o: &Outcome) {
         o.cycle_time_s, o.planned_time_s, o.bound_s, o.efficiency, o.derated_cartesian_s
     );
     println!(
+        "  jerk-aware bound  {:.3} s (no jerk-limited plan is shorter; efficiency ceiling {:.3})",
+        o.bound_jerk_s, o.jerk_ceiling
+    );
+    println!(
         "  contour error     max {:.2} µm, RMS {:.2} µm",
         o.contour_error_max_um, o.contour_error_rms_um
     );
