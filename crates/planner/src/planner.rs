@@ -348,6 +348,9 @@ impl Rest {
     }
 }
 
+/// Most rests of directions followed at once (`Planner::departures`).
+const MAX_DEPARTURES: usize = 8;
+
 /// The TCP part of a 6-vector.
 fn tcp(v: &geom::V6) -> Vec3 {
     v.fixed_rows::<3>(0).into_owned()
@@ -377,9 +380,12 @@ fn monotone(seg: &Segment, r: &Rest) -> bool {
 }
 
 /// The cap on ṡ² at a point of jet `jet` from rest `r` (`brake` of the distance along r.dir,
-/// over |r.dir·p′|), ∞ where the TCP does not move along r.dir; and whether the cap can bind
-/// anywhere further from the rest (no direction of ‖dir‖₁ = 1 moves faster than the largest
-/// feed).
+/// over |r.dir·p′|), ∞ where the TCP does not move along r.dir; and whether to go on further
+/// from the rest: the cap binds here even at the largest feed, or the TCP does not move
+/// along r.dir here. (Further on the distance only grows; a cap left out where the path
+/// turns to move faster along r.dir only weakens the bound. On a raster row that a
+/// reversal's rest direction crosses at a quarter, following it to the largest feed from
+/// any direction went on for 20 mm and doubled the cost of `hexaglide plan`.)
 fn rest_cap(jet: &Jet, r: &Rest, lim: &Limits) -> (f64, bool) {
     let v = brake(
         (r.dir.dot(&tcp(&jet.x)) - r.at).abs(),
@@ -392,7 +398,10 @@ fn rest_cap(jet: &Jet, r: &Rest, lim: &Limits) -> (f64, bool) {
     } else {
         f64::INFINITY
     };
-    (cap, v < lim.max_feed)
+    (
+        cap,
+        p1 == 0.0 || v * tcp(&jet.d1).norm() < lim.max_feed * p1,
+    )
 }
 
 /// Whether the TCP directions of two path tangents differ by less than `SPLINE_GRID_TURN`.
@@ -970,6 +979,25 @@ impl<'k> Planner<'k> {
             return Ok(());
         }
         self.segs.push_back(seg);
+        if self.cfg.figures {
+            // Directions that left rest keep their caps while the TCP moves on monotonically
+            // along them (checked on every segment, also the spline pieces not gridded); the
+            // direction across the first line of a corner blend leaves rest with zero
+            // acceleration at the blend's start (`rest_cap`). A newer rest of the same
+            // direction is nearer, so its caps are lower; at most `MAX_DEPARTURES` are kept
+            // (dropping one only weakens the bound).
+            self.departures.retain(|r| monotone(&seg, r));
+            if let Shape::Corner { c, u1, u2, .. } = seg.shape
+                && let Some(r) = Rest::across(&tcp(&u1), &tcp(&u2), &tcp(&c))
+            {
+                self.departures
+                    .retain(|o| o.dir != r.dir || o.sign != r.sign);
+                if self.departures.len() == MAX_DEPARTURES {
+                    self.departures.remove(0);
+                }
+                self.departures.push(r);
+            }
+        }
         // A fitted spline is C² across its pieces: its grid need not stop at every piece (a
         // CAM chord of 0.4 mm), only about every `SPLINE_GRID·grid_step` and at its end.
         if seg.coarse
@@ -1077,17 +1105,6 @@ impl<'k> Planner<'k> {
                 && !self.segs.iter().rev().nth(1).is_some_and(|p| {
                     p.len > 0.0 && reverses(&p.eval(p.s1()).d1, &seg.eval(seg.s0).d1)
                 });
-        if self.cfg.figures {
-            // Axes that left rest keep their caps while they move on monotonically; an axis
-            // that rests along the first line of a corner blend and moves along the second
-            // leaves rest with zero acceleration at the blend's start (`rest_cap`).
-            self.departures.retain(|r| monotone(&seg, r));
-            if let Shape::Corner { c, u1, u2, .. } = seg.shape
-                && let Some(r) = Rest::across(&tcp(&u1), &tcp(&u2), &tcp(&c))
-            {
-                self.departures.push(r);
-            }
-        }
         // At a crawl ṡ·T is shorter than `FINE_STEP`: the ends are refined to a share of it.
         let fine = FINE_STEP.min(SLOW_FINE_SHARE * seg.feed * self.raw.window);
         let sigmas = grid_positions(seg.len, n, seg.kind, fine);
@@ -1712,7 +1729,8 @@ impl<'k> Planner<'k> {
                 g.x_cart.min(g.x_joint).min(g.x_jbound).sqrt()
             }
         };
-        for seg in &self.segs {
+        let first = self.segs.partition_point(|g| g.s1() < grid[0].s);
+        for seg in self.segs.range(first..) {
             let Shape::Line { d, .. } = seg.shape else {
                 continue;
             };
@@ -1726,14 +1744,16 @@ impl<'k> Planner<'k> {
             if (grid[i0].s - seg.s0).abs() > 1e-9 || (grid[i1].s - seg.s1()).abs() > 1e-9 {
                 continue;
             }
-            let v = crest_cap(
-                cap(&grid[i0]),
-                cap(&grid[i1]),
-                seg.len,
-                a / m,
-                j / m,
-                vmax / m,
-            );
+            let (v1, v2) = (cap(&grid[i0]), cap(&grid[i1]));
+            // The crest cap is at least the higher end's: where every interior point is
+            // capped that low already (a line at its feed between two of the same), it
+            // cannot bind (la_peinture: the bisection on every one of its 0.125 mm lines was
+            // a fifth of `hexaglide plan`'s time).
+            let lo = v1.max(v2);
+            if grid[i0 + 1..i1].iter().all(|g| cap(g) <= lo) {
+                continue;
+            }
+            let v = crest_cap(v1, v2, seg.len, a / m, j / m, vmax / m);
             if v.is_finite() {
                 for g in &mut grid[i0 + 1..i1] {
                     g.x_jbound = g.x_jbound.min(v * v);
@@ -2149,7 +2169,8 @@ mod tests {
 
     /// Along x̂ at distance d from a rest of x̂, the cap is the braking curve; along the
     /// diagonal the X axis carries 1/√2 of ṡ, so ṡ may be √2 times the X axis's speed; past the
-    /// braking distance from the largest feed the cap no longer binds.
+    /// braking distance from the largest feed the cap no longer binds; where the TCP does not
+    /// move along x̂ it has none, and the walk goes on.
     #[test]
     fn the_rest_cap_is_the_braking_curve_along_its_direction() {
         let lim = Limits::default();
@@ -2174,12 +2195,14 @@ mod tests {
             );
             assert_eq!(binds, v < lim.max_feed);
             let k = std::f64::consts::FRAC_1_SQRT_2;
-            let (cap, _) = rest_cap(&at(10.0 - d, [k, k, 0.0]), &r, &lim);
+            let (cap, binds) = rest_cap(&at(10.0 - d, [k, k, 0.0]), &r, &lim);
             assert!((cap - 2.0 * v * v).abs() <= 1e-9 * v * v);
+            // At the largest feed along the diagonal the X axis moves at k of it.
+            assert_eq!(binds, v < k * lim.max_feed);
         }
         assert_eq!(
-            rest_cap(&at(5.0, [0.0, 1.0, 0.0]), &r, &lim).0,
-            f64::INFINITY
+            rest_cap(&at(5.0, [0.0, 1.0, 0.0]), &r, &lim),
+            (f64::INFINITY, true)
         );
         assert!(!rest_cap(&at(-100.0, [1.0, 0.0, 0.0]), &r, &lim).1);
     }
