@@ -556,3 +556,78 @@ fn crawling_notes_repair_only_where_they_overshoot() {
         figures("notes", &plan, &rep)
     );
 }
+
+/// The least distance in which a 1-D motion within acceleration `a` and jerk `j` rises by `dv`
+/// to a crest `vc` at zero acceleration, while `dv` ≤ a²/(2j) (τ = √(2dv/j), d = vc·τ − jτ³/6).
+fn rise(vc: f64, dv: f64, j: f64) -> f64 {
+    let t = (2.0 * dv / j).sqrt();
+    vc * t - j * t * t * t / 6.0
+}
+
+/// A laser raster's pattern along X: 0.5 mm burns at F6000 (100 mm/s) between 6 mm rapids,
+/// all on one line. Between two points at 100 mm/s, 6 mm apart, T*₂ accelerates at A to
+/// √(100² + 2A·3) ≈ 167 mm/s and back; a motion within the jerk limit J rises above 100 only
+/// to the crest vc with 2·rise(vc, vc − 100) = 6 mm (≈ 118 mm/s). So over the 20 rapids the
+/// jerk-aware bound is at least 20·6/vc plus the burns at 100 mm/s, which T*₂ (all its
+/// ramps from and to rest included) is below: the crest caps bind.
+#[test]
+fn rapids_between_slow_burns_are_capped_at_their_crest() {
+    let lim = planner::Limits::default();
+    let mut moves = Vec::new();
+    let mut x = -70.0;
+    for i in 0..20 {
+        x += 0.5;
+        moves.push(g1(p(x, 0.0, Z, 0.0, 0.0, 0.0), 6000.0, 2 * i + 1));
+        x += 6.0;
+        moves.push(Move::rapid(p(x, 0.0, Z, 0.0, 0.0, 0.0), 2 * i + 2));
+    }
+    x += 0.5;
+    moves.push(g1(p(x, 0.0, Z, 0.0, 0.0, 0.0), 6000.0, 41));
+    let (plan, rep) = run_from(p(-70.0, 0.0, Z, 0.0, 0.0, 0.0), &moves);
+    assert_clean("raster of rapids", &plan, &rep, 0.01);
+    let (mut lo, mut hi) = (100.0, 300.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if 2.0 * rise(mid, mid - 100.0, lim.cart_jerk) <= 6.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    assert!(hi - 100.0 <= lim.cart_accel.powi(2) / (2.0 * lim.cart_jerk));
+    let floor = 21.0 * 0.5 / 100.0 + 20.0 * 6.0 / hi;
+    let s = &plan.stats;
+    assert!(
+        s.bound_s < floor && floor <= s.bound_jerk_s,
+        "T*₂ {} s, crest floor {floor} s, jerk-aware bound {} s",
+        s.bound_s,
+        s.bound_jerk_s
+    );
+}
+
+/// A square at the largest feed, its corners blended within 0.01 mm: at each corner the axis
+/// of the line before it comes to rest with zero acceleration at the blend's end, so it
+/// brakes along the jerk-limited curve, which T*₂ does not: the jerk ceiling falls well
+/// below 1 (0.94 with the caps across the tangent and at stops alone, 0.79 with the rests
+/// and the crests; this test and the one above fail on that earlier code).
+#[test]
+fn a_square_brakes_each_axis_to_rest_at_its_corners() {
+    let moves: Vec<Move> = [(25.0, 0.0), (25.0, 25.0), (0.0, 25.0), (0.0, 0.0)]
+        .iter()
+        .enumerate()
+        .map(|(i, &(x, y))| {
+            g64(
+                g1(p(x, y, Z, 0.0, 0.0, 0.0), 20_000.0, i as u32 + 1),
+                0.01,
+                0.0,
+            )
+        })
+        .collect();
+    let (plan, rep) = run_from(p(0.0, 0.0, Z, 0.0, 0.0, 0.0), &moves);
+    assert_clean("square at the largest feed", &plan, &rep, 0.01);
+    assert!(
+        plan.stats.jerk_ceiling() < 0.9,
+        "{}",
+        figures("square at the largest feed", &plan, &rep)
+    );
+}
