@@ -234,7 +234,7 @@ fn brake(dist: f64, a: f64, j: f64) -> f64 {
     let d = dist.max(0.0);
     let d1 = a * a * a / (6.0 * j * j);
     if d <= d1 {
-        0.5 * j * (6.0 * d / j).powf(2.0 / 3.0)
+        0.5 * j * (6.0 * d / j).cbrt().powi(2)
     } else {
         let v1 = a * a / (2.0 * j);
         (v1 * v1 + 2.0 * a * (d - d1)).sqrt()
@@ -381,12 +381,14 @@ fn monotone(seg: &Segment, r: &Rest) -> bool {
 
 /// The cap on ṡ² at a point of jet `jet` from rest `r` (`brake` of the distance along r.dir,
 /// over |r.dir·p′|), ∞ where the TCP does not move along r.dir; and whether to go on further
-/// from the rest: the cap binds here even at the largest feed, or the TCP does not move
-/// along r.dir here. (Further on the distance only grows; a cap left out where the path
-/// turns to move faster along r.dir only weakens the bound. On a raster row that a
-/// reversal's rest direction crosses at a quarter, following it to the largest feed from
-/// any direction went on for 20 mm and doubled the cost of `hexaglide plan`.)
-fn rest_cap(jet: &Jet, r: &Rest, lim: &Limits) -> (f64, bool) {
+/// from the rest: the cap binds here at `feed` (the segment's, mm/s of |p′|·ṡ), or the TCP
+/// does not move along r.dir here. (Further on the distance only grows; a cap left out where
+/// the path turns to move faster along r.dir, or speeds up, only weakens the bound. On a
+/// raster row that a reversal's rest direction crosses at a quarter, following it to the
+/// largest feed from any direction went on for 20 mm and doubled the cost of `hexaglide
+/// plan`; to the largest feed from this direction, eagle.gcode's splines still cost 12 %
+/// more instructions.)
+fn rest_cap(jet: &Jet, r: &Rest, lim: &Limits, feed: f64) -> (f64, bool) {
     let v = brake(
         (r.dir.dot(&tcp(&jet.x)) - r.at).abs(),
         lim.cart_accel,
@@ -400,7 +402,7 @@ fn rest_cap(jet: &Jet, r: &Rest, lim: &Limits) -> (f64, bool) {
     };
     (
         cap,
-        p1 == 0.0 || v * tcp(&jet.d1).norm() < lim.max_feed * p1,
+        p1 == 0.0 || v * tcp(&jet.d1).norm() < feed.min(lim.max_feed) * p1,
     )
 }
 
@@ -1149,7 +1151,7 @@ impl<'k> Planner<'k> {
             if !self.departures.is_empty() {
                 let (jet, lim) = (seg.eval(s), &self.lim);
                 self.departures.retain(|r| {
-                    let (cap, binds) = rest_cap(&jet, r, lim);
+                    let (cap, binds) = rest_cap(&jet, r, lim, seg.feed);
                     gp.x_jbound = gp.x_jbound.min(cap);
                     binds
                 });
@@ -1198,7 +1200,8 @@ impl<'k> Planner<'k> {
             if self.segs[j].s0 > s {
                 return;
             }
-            let (cap, binds) = rest_cap(&self.segs[j].eval(s), r, &self.lim);
+            let seg = &self.segs[j];
+            let (cap, binds) = rest_cap(&seg.eval(s), r, &self.lim, seg.feed);
             let g = &mut self.grid[i];
             g.x_jbound = g.x_jbound.min(cap);
             if !binds {
@@ -2186,7 +2189,7 @@ mod tests {
             d3: v6([0.0; 3]),
         };
         for d in [0.001, 0.1, 2.0, 10.0] {
-            let (cap, binds) = rest_cap(&at(10.0 - d, [1.0, 0.0, 0.0]), &r, &lim);
+            let (cap, binds) = rest_cap(&at(10.0 - d, [1.0, 0.0, 0.0]), &r, &lim, lim.max_feed);
             let v = brake(d, lim.cart_accel, lim.cart_jerk);
             assert!(
                 (cap - v * v).abs() <= 1e-12 * v * v,
@@ -2195,16 +2198,18 @@ mod tests {
             );
             assert_eq!(binds, v < lim.max_feed);
             let k = std::f64::consts::FRAC_1_SQRT_2;
-            let (cap, binds) = rest_cap(&at(10.0 - d, [k, k, 0.0]), &r, &lim);
+            let (cap, binds) = rest_cap(&at(10.0 - d, [k, k, 0.0]), &r, &lim, lim.max_feed);
             assert!((cap - 2.0 * v * v).abs() <= 1e-9 * v * v);
             // At the largest feed along the diagonal the X axis moves at k of it.
             assert_eq!(binds, v < k * lim.max_feed);
         }
         assert_eq!(
-            rest_cap(&at(5.0, [0.0, 1.0, 0.0]), &r, &lim),
+            rest_cap(&at(5.0, [0.0, 1.0, 0.0]), &r, &lim, lim.max_feed),
             (f64::INFINITY, true)
         );
-        assert!(!rest_cap(&at(-100.0, [1.0, 0.0, 0.0]), &r, &lim).1);
+        assert!(!rest_cap(&at(-100.0, [1.0, 0.0, 0.0]), &r, &lim, lim.max_feed).1);
+        // At a slower feed the walk stops sooner.
+        assert!(!rest_cap(&at(9.0, [1.0, 0.0, 0.0]), &r, &lim, 10.0).1);
     }
 
     /// Stop to stop (both ends at rest) a crest vc ≤ A²/(2J) above them needs 2·(2/3)·vc·τ,
