@@ -43,7 +43,11 @@
 //!    lowered instead, so every repair round changes the envelope. Cost: about T per stop or
 //!    sharp corner over the bound (notes-planning.md §6); a stretch between two stops that a
 //!    window commits whole gets its own T′ = √(v·T/u) ≤ T with its accelerations at T′/T,
-//!    so the jerk bound holds and slow stop-to-stop moves pay T′ instead of T. Every change of speed Δv then takes
+//!    so the jerk bound holds and slow stop-to-stop moves pay T′ instead of T; or, where
+//!    sooner, accelerations up to the whole A with the window its own raw profile needs
+//!    (a cruise between accelerating and braking swings s̈ by its peak only; a crest too
+//!    short to cruise is capped until it does), which makes a move from rest to rest the
+//!    jerk-limited S-curve (`Planner::stretch_windows`). Elsewhere every change of speed Δv takes
 //!    Δv/(k·A) + T, least at k = √(Δv·J/2)/A: a jerk-limited optimum needs 2√(Δv/J), so the
 //!    full-A filter (k = 1, T = 0.12 s on the default machine) spent 2.5× that on the 20 mm/s
 //!    dips of corner-dense programs; k = 0.5 halves T and costs rapids from rest a little

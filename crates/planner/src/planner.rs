@@ -217,6 +217,93 @@ fn normal_jerk_cap(jet: &Jet, jerk: f64, accel: f64) -> f64 {
     v * v
 }
 
+/// The raw profile of points a..b of `grid` under `topp`'s solution: (duration, s̈) per interval.
+fn raw_pieces(topp: &Topp, grid: &[GridPoint], a: usize, b: usize, out: &mut Vec<(f64, f64)>) {
+    out.clear();
+    for i in a..b {
+        let dt = interval_time(grid[i + 1].s - grid[i].s, topp.x[i], topp.x[i + 1]);
+        out.push((dt, topp.u[i]));
+    }
+}
+
+/// The raw duration of points a..b of `grid` under `topp`'s solution.
+fn stretch_time(topp: &Topp, grid: &[GridPoint], a: usize, b: usize) -> f64 {
+    (a..b).fold(0.0, |d, i| {
+        d + interval_time(grid[i + 1].s - grid[i].s, topp.x[i], topp.x[i + 1])
+    })
+}
+
+/// Rows with a jerk limit: the joints, then X Y Z.
+const JERK_ROWS: usize = CART + 3;
+
+/// Each jerk row's A/J over τ = max A/J (`Limits::fir_window`).
+fn row_jerk_weights(lim: &Limits) -> [f64; JERK_ROWS] {
+    let tau = lim.fir_window(1.0);
+    let mut w = [lim.cart_accel / lim.cart_jerk / tau; JERK_ROWS];
+    for (w, (a, j)) in w
+        .iter_mut()
+        .zip(lim.joint_accel.iter().zip(&lim.joint_jerk))
+    {
+        *w = a / j / tau;
+    }
+    w
+}
+
+/// M of a grid point for `stretch_window`: the largest |∂q_j/∂s|/J_j and |∂p_k/∂s|/J over
+/// τ = max A/J, from its rows (a = ∂/∂s over A) and `weights` (A/J over τ per row).
+fn row_jerk_scale(g: &GridPoint, weights: &[f64; JERK_ROWS]) -> f64 {
+    (0..JERK_ROWS).fold(0.0f64, |m, r| m.max(g.a[r].abs() * weights[r]))
+}
+
+/// The shortest filter window t (s) under which the raw pieces `(dt, s̈)` of a stretch, at
+/// rest before and after, hold k·|s̈_r(t′) − s̈_r(t′ − t)| ≤ t for all t′ (the filtered s⃛
+/// times k, within 1): from k·max|s̈| (one step from rest) up, each try the window its
+/// largest lagged step needs; k·2·max|s̈| holds always. None where that exceeds `max`.
+fn stretch_window(pieces: &[(f64, f64)], k: f64, max: f64) -> Option<f64> {
+    let mut starts = Vec::with_capacity(pieces.len() + 1);
+    let mut t = 0.0;
+    let mut peak = 0.0f64;
+    for &(dt, u) in pieces {
+        if !dt.is_finite() {
+            return None;
+        }
+        starts.push(t);
+        t += dt;
+        peak = peak.max(u.abs());
+    }
+    let end = t;
+    let at = |x: f64| -> f64 {
+        if x < 0.0 || x >= end {
+            return 0.0;
+        }
+        let i = starts.partition_point(|&s| s <= x);
+        pieces[i - 1].1
+    };
+    // f(t′) = s̈_r(t′) − s̈_r(t′ − lag) is piecewise constant, stepping where either term
+    // does: at the starts and the end, and those plus lag.
+    let swing = |lag: f64| -> f64 {
+        let mut m = 0.0f64;
+        for &x in starts.iter().chain(std::iter::once(&end)) {
+            m = m.max((at(x) - at(x - lag)).abs());
+            m = m.max((at(x + lag) - at(x)).abs());
+        }
+        m
+    };
+    let mut lag = k * peak;
+    for _ in 0..6 {
+        if lag > max {
+            return None;
+        }
+        let need = k * swing(lag);
+        if need <= lag * (1.0 + 1e-12) {
+            return Some(lag);
+        }
+        lag = need;
+    }
+    let lag = lag.max(2.0 * k * peak);
+    (lag <= max).then_some(lag)
+}
+
 /// Whether path tangents `a` then `b` reverse the TCP's direction (through such a stop its
 /// acceleration may stay on; through any other it must vanish, being continuous).
 fn reverses(a: &geom::V6, b: &geom::V6) -> bool {
@@ -1281,51 +1368,7 @@ impl<'k> Planner<'k> {
             g.x_erode = f64::INFINITY;
         }
         self.topp.solve(&self.grid[w0..], variant, self.x0);
-        // A stretch between two stops that this window commits whole gets its own filter
-        // window T′ ≤ T, and its accelerations the share T′/T, so the filtered jerk stays within
-        // 2kA·(T′/T)/T′ = J. A stop-to-stop move of peak speed v at s̈ up to u then takes
-        // v·T/(u·T′) + T′ over its cruise, least at T′ = √(v·T/u): a G61 calibration pattern of
-        // 4 400 stops at F500 (T′ ≈ 17 ms) took 968 s against 1 079 s, and the 74 corpus
-        // programs 0.35 % less time, with 10 % fewer repair rounds and every limit held.
-        // The window changes only at the end of a standstill at least as long as both windows
-        // (`profile::Raw::switch`), where raw and filtered motion rest.
-        let mut stretches: Vec<(usize, usize, f64)> = Vec::new();
-        let mut from = self.grid[w0].stop.then_some(0);
-        for b in 1..=kc {
-            if !self.grid[w0 + b].stop {
-                continue;
-            }
-            if let Some(a) = from
-                && b >= a + 2
-            {
-                let v = self.topp.x[a..=b]
-                    .iter()
-                    .fold(0.0f64, |m, &x| m.max(x))
-                    .sqrt();
-                let u = self.topp.u[a..b]
-                    .iter()
-                    .fold(0.0f64, |m, &u| m.max(u.abs()));
-                if u > 0.0 && v > 0.0 {
-                    let t = (v * w / u).sqrt().clamp(MIN_STRETCH_WINDOW * w, w);
-                    if t < 0.8 * w {
-                        stretches.push((a, b, t));
-                    }
-                }
-            }
-            from = Some(b);
-        }
-        if !stretches.is_empty() {
-            // The stops themselves keep their scale: an interval's rows hold at both ends, so
-            // the stretch's inner points scale every interval of it and none beyond.
-            for &(a, b, t) in &stretches {
-                for g in &mut self.grid[w0 + a + 1..w0 + b] {
-                    g.a_scale *= t / w;
-                }
-            }
-            let scaled = stretches[0].0 + 1..stretches[stretches.len() - 1].1;
-            self.topp
-                .resolve(&self.grid[w0..], variant, self.x0, scaled, n);
-        }
+        let stretches = self.stretch_windows(kc, n, variant, w);
         let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
         let mut round = 0;
         // The first passes of a window stop T after their first failing knot (`early` of
@@ -1404,9 +1447,18 @@ impl<'k> Planner<'k> {
                 let g = &self.grid[w0 + i + 1];
                 if g.stop {
                     let (tl, tr) = (window_to(i + 1), window_of(i + 1));
-                    let hold = tl.unwrap_or(w).max(tr.unwrap_or(w));
+                    // The program's end needs only the window it is reached with (the
+                    // filtered motion rests that long after the raw), and no switch.
+                    let end = last && i + 2 == n;
+                    let hold = if end {
+                        tl.unwrap_or(w)
+                    } else {
+                        tl.unwrap_or(w).max(tr.unwrap_or(w))
+                    };
                     self.raw.push(hold + g.dwell, 0.0, 0.0);
-                    if let Some(t) = tr {
+                    if end {
+                        // Nothing follows.
+                    } else if let Some(t) = tr {
                         self.raw.switch(self.raw.t_end, t);
                     } else if tl.is_some() {
                         self.raw.switch(self.raw.t_end, w);
@@ -1713,6 +1765,171 @@ impl<'k> Planner<'k> {
         );
         self.stats.bound_jerk_s += self.aux.duration(&self.grid[w0..], kc) + dwell;
         self.x0_bound_jerk = self.aux.x[kc];
+    }
+
+    /// The stretches between two stops that the window commits whole (points a..b of the
+    /// window, both stops), each with its own filter window t, and their accelerations
+    /// scaled (`a_scale`) and crests capped (`x_erode`) to match; the envelope re-solved.
+    ///
+    /// The filtered s⃛ is (s̈_r(t′) − s̈_r(t′ − t))/t. The default T = 2kA/J covers any swing
+    /// of s̈_r (−kA…+kA), and so does T′ = √(v·T/u) ≤ T with the stretch's accelerations at
+    /// T′/T (2kA·(T′/T)/T′ = J; peak speed v at s̈ up to u): a move then takes v·T/(u·T′) + T′
+    /// past its cruise, and a G61 calibration pattern of 4 400 stops at F500 (T′ ≈ 17 ms)
+    /// took 968 s against 1 079 s with T. But a move that accelerates, cruises for t and
+    /// brakes swings s̈_r by its peak only: the s⃛ term of every jerk row is within its limit
+    /// where τ·M·|s̈_r(t′) − s̈_r(t′ − t)| ≤ t (τ = max A/J, M the largest of the rows'
+    /// |∂q/∂s|, |∂p/∂s| over their limits, each weighted by its A/J over τ), measured on the
+    /// stretch's own raw profile (`stretch_window`). So each stretch also tries the
+    /// accelerations σ·k, σ = √(v/(u·τ·α)) (α = M·u; up to the whole acceleration, σ·k ≤ 1),
+    /// which minimises v/(σ·u) + τ·σ·α, with the window its profile needs; where that
+    /// profile has no cruise (s̈_r swings from +u to −u at its crest) it is capped at the
+    /// speed v_c at which it cruises for that window. From rest to rest that is the
+    /// jerk-limited S-curve (jerk phases of t each: v/A + A/J for a rapid at the feed, not
+    /// v/(kA) + T; `tests/programs.rs` checks a line against it). The sooner of the two is
+    /// kept. On the 74 corpus programs of ≥ 0.5 s: 0.41 % less time (geometric mean;
+    /// tangent_check 4.2 %, a calibration pattern 3.8 %, text engraving and FreeCAD's test
+    /// programs 1.2–1.9 %), every limit held, 1 % more repairs. The window changes only at the end of a
+    /// standstill at least as long as both windows (`profile::Raw::switch`), where raw and
+    /// filtered motion rest; the stretches are independent TOPP problems (x = 0 at both
+    /// ends), so changing one leaves the others' solutions alone.
+    fn stretch_windows(
+        &mut self,
+        kc: usize,
+        n: usize,
+        variant: Variant,
+        w: f64,
+    ) -> Vec<(usize, usize, f64)> {
+        let w0 = self.w0;
+        let tau = self.lim.fir_window(1.0);
+        let weights = row_jerk_weights(&self.lim);
+        let mut trials: Vec<(usize, usize, f64, f64, f64)> = Vec::new();
+        let mut from = self.grid[w0].stop.then_some(0);
+        for b in 1..=kc {
+            if !self.grid[w0 + b].stop {
+                continue;
+            }
+            if let Some(a) = from
+                && b >= a + 2
+            {
+                let v = self.topp.x[a..=b]
+                    .iter()
+                    .fold(0.0f64, |m, &x| m.max(x))
+                    .sqrt();
+                let u = self.topp.u[a..b]
+                    .iter()
+                    .fold(0.0f64, |m, &u| m.max(u.abs()));
+                let m = self.grid[w0 + a..=w0 + b]
+                    .iter()
+                    .fold(0.0f64, |m, g| m.max(row_jerk_scale(g, &weights)));
+                if u > 0.0 && v > 0.0 && m > 0.0 {
+                    let sigma = (v / (u * tau * m * u))
+                        .sqrt()
+                        .clamp(MIN_STRETCH_WINDOW, 1.0 / self.cfg.accel_share);
+                    trials.push((a, b, sigma, (v * w / u).sqrt(), m));
+                }
+            }
+            from = Some(b);
+        }
+        let mut stretches: Vec<(usize, usize, f64)> = Vec::new();
+        if trials.is_empty() {
+            return stretches;
+        }
+        {
+            // T′ first, then σ with its measured window. The stops
+            // themselves keep their scale: an interval's rows hold at both ends, so the
+            // stretch's inner points scale every interval of it and none beyond.
+            let scaled = trials[0].0 + 1..trials[trials.len() - 1].1;
+            let mut olds = Vec::with_capacity(trials.len());
+            for &(a, b, _, t_old, _) in &trials {
+                let t = t_old.clamp(MIN_STRETCH_WINDOW * w, w);
+                let t = if t < 0.8 * w { t } else { w };
+                for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                    g.a_scale *= t / w;
+                }
+                olds.push(t);
+            }
+            self.topp
+                .resolve(&self.grid[w0..], variant, self.x0, scaled.clone(), n);
+            let win = &self.grid[w0..];
+            let old_costs: Vec<f64> = trials
+                .iter()
+                .zip(&olds)
+                .map(|(&(a, b, ..), &t)| t + stretch_time(&self.topp, win, a, b))
+                .collect();
+            for (&(a, b, sigma, ..), &t) in trials.iter().zip(&olds) {
+                for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                    g.a_scale *= sigma * w / t;
+                }
+            }
+            self.topp
+                .resolve(&self.grid[w0..], variant, self.x0, scaled, n);
+            // A crest of peak v_p, reached at u₁ and left at u₂, capped at v_c loses
+            // (v_p² − v_c²)·h of path to a cruise, h = (1/u₁ + 1/u₂)/2, which takes t at v_c:
+            // h·v_c² + t·v_c − h·v_p² = 0.
+            let mut pieces = Vec::new();
+            let mut fits: Vec<Option<f64>> = Vec::with_capacity(trials.len());
+            let mut crested = n..0;
+            for &(a, b, _, _, m) in &trials {
+                raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
+                let fit = stretch_window(&pieces, tau * m, w);
+                if fit.is_none() {
+                    let (u1, u2) = pieces
+                        .iter()
+                        .fold((0.0f64, 0.0f64), |(p, q), &(_, u)| (p.max(u), q.max(-u)));
+                    let vp = self.topp.x[a..=b]
+                        .iter()
+                        .fold(0.0f64, |m, &x| m.max(x))
+                        .sqrt();
+                    let t = tau * m * u1.max(u2);
+                    if u1 > 0.0 && u2 > 0.0 && t <= w {
+                        // The cap holds at grid points: the cruise may lose an interval at
+                        // either end.
+                        let t = t + 2.0 * pieces.iter().fold(0.0f64, |m, p| m.max(p.0));
+                        let h = 0.5 * (1.0 / u1 + 1.0 / u2);
+                        let vc = (-t + (t * t + 4.0 * h * h * vp * vp).sqrt()) / (2.0 * h);
+                        for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                            g.x_erode = g.x_erode.min(vc * vc);
+                        }
+                        crested = crested.start.min(a + 1)..crested.end.max(b);
+                    }
+                }
+                fits.push(fit);
+            }
+            if !crested.is_empty() {
+                self.topp
+                    .resolve(&self.grid[w0..], variant, self.x0, crested.clone(), n);
+            }
+            let mut back = n..0;
+            for (k, &(a, b, sigma, _, m)) in trials.iter().enumerate() {
+                let mut fit = fits[k];
+                if fit.is_none() && a + 1 >= crested.start && b <= crested.end {
+                    raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
+                    fit = stretch_window(&pieces, tau * m, w);
+                }
+                let fit = fit.map(|t| t.max(MIN_STRETCH_WINDOW * w)).filter(|&t| {
+                    t + stretch_time(&self.topp, &self.grid[w0..], a, b)
+                        < (1.0 - 1e-3) * old_costs[k]
+                });
+                if let Some(t) = fit {
+                    stretches.push((a, b, t));
+                    continue;
+                }
+                let t = olds[k];
+                for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                    g.a_scale *= t / (sigma * w);
+                    g.x_erode = f64::INFINITY;
+                }
+                if t < w {
+                    stretches.push((a, b, t));
+                }
+                back = back.start.min(a + 1)..back.end.max(b);
+            }
+            if !back.is_empty() {
+                self.topp
+                    .resolve(&self.grid[w0..], variant, self.x0, back, n);
+            }
+        }
+        stretches
     }
 
     /// The crest caps of the window's lines (`crest_cap`): along a line the TCP's acceleration
@@ -2210,6 +2427,42 @@ mod tests {
         assert!(!rest_cap(&at(-100.0, [1.0, 0.0, 0.0]), &r, &lim, lim.max_feed).1);
         // At a slower feed the walk stops sooner.
         assert!(!rest_cap(&at(9.0, [1.0, 0.0, 0.0]), &r, &lim, 10.0).1);
+    }
+
+    /// A trapezoid (accelerate, cruise, brake) swings s̈ by its peak only where the cruise is at
+    /// least the window; a triangle swings by twice it at its crest, so it needs twice the
+    /// window; and a window that does not fit under `max` is refused.
+    #[test]
+    fn the_stretch_window_is_the_lagged_swing_of_its_raw_profile() {
+        let k = 1e-5; // τ·M: the window a unit s̈ step needs
+        let u = 3000.0;
+        let trapezoid = [(0.05, u), (0.04, 0.0), (0.05, -u)];
+        let t = stretch_window(&trapezoid, k, 1.0).unwrap();
+        assert!((t - k * u).abs() < 1e-12, "{t}");
+        let short = [(0.05, u), (0.02, 0.0), (0.05, -u)];
+        let t = stretch_window(&short, k, 1.0).unwrap();
+        assert!((t - 2.0 * k * u).abs() < 1e-12, "{t}");
+        let triangle = [(0.05, u), (0.05, -u)];
+        assert_eq!(stretch_window(&triangle, k, 1.0), Some(2.0 * k * u));
+        assert_eq!(stretch_window(&triangle, k, 1.5 * k * u), None);
+        // Every lag step the window allows is within it: sampled densely.
+        for pieces in [&trapezoid[..], &short[..], &triangle[..]] {
+            let t = stretch_window(pieces, k, 1.0).unwrap();
+            let at = |x: f64| {
+                let mut t0 = 0.0;
+                for &(dt, a) in pieces {
+                    if x >= t0 && x < t0 + dt {
+                        return a;
+                    }
+                    t0 += dt;
+                }
+                0.0
+            };
+            for i in -100..1600 {
+                let x = i as f64 * 1e-4;
+                assert!(k * (at(x) - at(x - t)).abs() <= t * (1.0 + 1e-12));
+            }
+        }
     }
 
     /// Stop to stop (both ends at rest) a crest vc ≤ A²/(2J) above them needs 2·(2/3)·vc·τ,

@@ -631,3 +631,26 @@ fn a_square_brakes_each_axis_to_rest_at_its_corners() {
         figures("square at the largest feed", &plan, &rep)
     );
 }
+
+/// One line from rest to rest at F6000, well inside every joint limit: the jerk-limited
+/// optimum cruises at 100 mm/s and spends 2·√(v/J) ≈ 89 ms on each of its two speed changes
+/// (v below A²/J, so the acceleration never saturates), in all L/v + 2·√(v/J). The stretch's
+/// own window and acceleration (`Planner::stretch_windows`) make the filtered profile that
+/// S-curve: the planner is within 1 % of it. The envelope at half the acceleration with the
+/// default window took v/(A/2) + T = 127 ms instead (the old figure, 3 % over).
+#[test]
+fn a_line_from_rest_to_rest_is_the_jerk_limited_s_curve() {
+    let lim = planner::Limits::default();
+    let (len, v) = (100.0, 100.0);
+    let moves = [g61(g1(p(len, 0.0, Z, 0.0, 0.0, 0.0), 60.0 * v, 1))];
+    let (plan, rep) = run_from(p(0.0, 0.0, Z, 0.0, 0.0, 0.0), &moves);
+    assert_clean("rest to rest", &plan, &rep, 1e-4);
+    assert!(v < lim.cart_accel.powi(2) / lim.cart_jerk);
+    let optimum = len / v + 2.0 * (v / lim.cart_jerk).sqrt();
+    let d = plan.stats.duration_s;
+    assert!(
+        optimum <= d && d <= 1.01 * optimum && d < len / v + v / (0.5 * lim.cart_accel) + 0.06,
+        "{d} s against the S-curve's {optimum} s; {}",
+        figures("rest to rest", &plan, &rep)
+    );
+}
