@@ -88,16 +88,16 @@
 //!   0.55 against the 0.35 reached; a CAM relief, headrough.nc, 0.72 against 0.48; an
 //!   engraving, locket, 0.78 against 0.52; LHchips4 0.66 against 0.38; 3D_Chips 0.62 against
 //!   0.44; LinuxCNC's random-line and kink stress tests 0.36 and 0.38). Measured against the
-//!   jerk-aware bound the plans reach 0.958 in all (Σ over the 74; 0.946 against T*₂), and 59
+//!   jerk-aware bound the plans reach 0.960 in all (Σ over the 74; 0.948 against T*₂), and 59
 //!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 5 others under 0.80, a PCB
-//!   (TinyPOV, 0.57 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
+//!   (TinyPOV, 0.58 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
 //!   0.74 against 0.91) dense in feed changes between G1 and G0, and a 25.4 mm square at
-//!   the largest feed (UGS's mixing_units, 0.62 against 0.86) all corners, where the FIR
+//!   the largest feed (UGS's mixing_units, 0.63 against 0.86) all corners, where the FIR
 //!   filter holds every dip for its window; a CamBam profile of plunges, rapids and one arc
 //!   (Alien_Face) reaches 0.79; LinuxCNC's spiral test of 0.01 mm chords 0.38 against a
 //!   ceiling of 0.97, the bound being weak where the curvature is large.
-//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.946 and 56 of them reach 0.80
-//!   (55 with line ends gridded to `FINE_STEP` at any feed, 54 with one filter window for
+//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.948 and 56 of them reach 0.80
+//!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends gridded to `FINE_STEP` at any feed, 54 with one filter window for
 //!   every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
 //!   on blends and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the
 //!   envelope at the full acceleration and T = 2A/J; on the 52 measured earlier, 0.81 before
