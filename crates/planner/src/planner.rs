@@ -1788,10 +1788,10 @@ impl<'k> Planner<'k> {
     /// v/(kA) + T; `tests/programs.rs` checks a line against it). The sooner of the two is
     /// kept. On the 74 corpus programs of ≥ 0.5 s: 0.41 % less time (geometric mean;
     /// tangent_check 4.2 %, a calibration pattern 3.8 %, text engraving and FreeCAD's test
-    /// programs 1.2–1.9 %), every limit held, 1 % more repairs. The window changes only at the end of a
-    /// standstill at least as long as both windows (`profile::Raw::switch`), where raw and
-    /// filtered motion rest; the stretches are independent TOPP problems (x = 0 at both
-    /// ends), so changing one leaves the others' solutions alone.
+    /// programs 1.2–1.9 %), every limit held, 1 % more repairs. The window changes only at
+    /// the end of a standstill at least as long as both windows (`profile::Raw::switch`),
+    /// where raw and filtered motion rest; the stretches are independent TOPP problems
+    /// (x = 0 at both ends), so changing one leaves the others' solutions alone.
     fn stretch_windows(
         &mut self,
         kc: usize,
@@ -1834,100 +1834,97 @@ impl<'k> Planner<'k> {
         if trials.is_empty() {
             return stretches;
         }
-        {
-            // T′ first, then σ with its measured window. The stops
-            // themselves keep their scale: an interval's rows hold at both ends, so the
-            // stretch's inner points scale every interval of it and none beyond.
-            let scaled = trials[0].0 + 1..trials[trials.len() - 1].1;
-            let mut olds = Vec::with_capacity(trials.len());
-            for &(a, b, _, t_old, _) in &trials {
-                let t = t_old.clamp(MIN_STRETCH_WINDOW * w, w);
-                let t = if t < 0.8 * w { t } else { w };
-                for g in &mut self.grid[w0 + a + 1..w0 + b] {
-                    g.a_scale *= t / w;
-                }
-                olds.push(t);
+        // T′ first, then σ with its measured window. The stops themselves keep their scale:
+        // an interval's rows hold at both ends, so the stretch's inner points scale every
+        // interval of it and none beyond.
+        let scaled = trials[0].0 + 1..trials[trials.len() - 1].1;
+        let mut olds = Vec::with_capacity(trials.len());
+        for &(a, b, _, t_old, _) in &trials {
+            let t = t_old.clamp(MIN_STRETCH_WINDOW * w, w);
+            let t = if t < 0.8 * w { t } else { w };
+            for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                g.a_scale *= t / w;
             }
-            self.topp
-                .resolve(&self.grid[w0..], variant, self.x0, scaled.clone(), n);
-            let win = &self.grid[w0..];
-            let old_costs: Vec<f64> = trials
-                .iter()
-                .zip(&olds)
-                .map(|(&(a, b, ..), &t)| t + stretch_time(&self.topp, win, a, b))
-                .collect();
-            for (&(a, b, sigma, ..), &t) in trials.iter().zip(&olds) {
-                for g in &mut self.grid[w0 + a + 1..w0 + b] {
-                    g.a_scale *= sigma * w / t;
-                }
+            olds.push(t);
+        }
+        self.topp
+            .resolve(&self.grid[w0..], variant, self.x0, scaled.clone(), n);
+        let win = &self.grid[w0..];
+        let old_costs: Vec<f64> = trials
+            .iter()
+            .zip(&olds)
+            .map(|(&(a, b, ..), &t)| t + stretch_time(&self.topp, win, a, b))
+            .collect();
+        for (&(a, b, sigma, ..), &t) in trials.iter().zip(&olds) {
+            for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                g.a_scale *= sigma * w / t;
             }
-            self.topp
-                .resolve(&self.grid[w0..], variant, self.x0, scaled, n);
-            // A crest of peak v_p, reached at u₁ and left at u₂, capped at v_c loses
-            // (v_p² − v_c²)·h of path to a cruise, h = (1/u₁ + 1/u₂)/2, which takes t at v_c:
-            // h·v_c² + t·v_c − h·v_p² = 0.
-            let mut pieces = Vec::new();
-            let mut fits: Vec<Option<f64>> = Vec::with_capacity(trials.len());
-            let mut crested = n..0;
-            for &(a, b, _, _, m) in &trials {
-                raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
-                let fit = stretch_window(&pieces, tau * m, w);
-                if fit.is_none() {
-                    let (u1, u2) = pieces
-                        .iter()
-                        .fold((0.0f64, 0.0f64), |(p, q), &(_, u)| (p.max(u), q.max(-u)));
-                    let vp = self.topp.x[a..=b]
-                        .iter()
-                        .fold(0.0f64, |m, &x| m.max(x))
-                        .sqrt();
-                    let t = tau * m * u1.max(u2);
-                    if u1 > 0.0 && u2 > 0.0 && t <= w {
-                        // The cap holds at grid points: the cruise may lose an interval at
-                        // either end.
-                        let t = t + 2.0 * pieces.iter().fold(0.0f64, |m, p| m.max(p.0));
-                        let h = 0.5 * (1.0 / u1 + 1.0 / u2);
-                        let vc = (-t + (t * t + 4.0 * h * h * vp * vp).sqrt()) / (2.0 * h);
-                        for g in &mut self.grid[w0 + a + 1..w0 + b] {
-                            g.x_erode = g.x_erode.min(vc * vc);
-                        }
-                        crested = crested.start.min(a + 1)..crested.end.max(b);
+        }
+        self.topp
+            .resolve(&self.grid[w0..], variant, self.x0, scaled, n);
+        // A crest of peak v_p, reached at u₁ and left at u₂, capped at v_c loses
+        // (v_p² − v_c²)·h of path to a cruise, h = (1/u₁ + 1/u₂)/2, which takes t at v_c:
+        // h·v_c² + t·v_c − h·v_p² = 0.
+        let mut pieces = Vec::new();
+        let mut fits: Vec<Option<f64>> = Vec::with_capacity(trials.len());
+        let mut crested = n..0;
+        for &(a, b, _, _, m) in &trials {
+            raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
+            let fit = stretch_window(&pieces, tau * m, w);
+            if fit.is_none() {
+                let (u1, u2) = pieces
+                    .iter()
+                    .fold((0.0f64, 0.0f64), |(p, q), &(_, u)| (p.max(u), q.max(-u)));
+                let vp = self.topp.x[a..=b]
+                    .iter()
+                    .fold(0.0f64, |m, &x| m.max(x))
+                    .sqrt();
+                let t = tau * m * u1.max(u2);
+                if u1 > 0.0 && u2 > 0.0 && t <= w {
+                    // The cap holds at grid points: the cruise may lose an interval at
+                    // either end.
+                    let t = t + 2.0 * pieces.iter().fold(0.0f64, |m, p| m.max(p.0));
+                    let h = 0.5 * (1.0 / u1 + 1.0 / u2);
+                    let vc = (-t + (t * t + 4.0 * h * h * vp * vp).sqrt()) / (2.0 * h);
+                    for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                        g.x_erode = g.x_erode.min(vc * vc);
                     }
+                    crested = crested.start.min(a + 1)..crested.end.max(b);
                 }
-                fits.push(fit);
             }
-            if !crested.is_empty() {
-                self.topp
-                    .resolve(&self.grid[w0..], variant, self.x0, crested.clone(), n);
+            fits.push(fit);
+        }
+        if !crested.is_empty() {
+            self.topp
+                .resolve(&self.grid[w0..], variant, self.x0, crested.clone(), n);
+        }
+        let mut back = n..0;
+        for (k, &(a, b, sigma, _, m)) in trials.iter().enumerate() {
+            let mut fit = fits[k];
+            if fit.is_none() && a + 1 >= crested.start && b <= crested.end {
+                raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
+                fit = stretch_window(&pieces, tau * m, w);
             }
-            let mut back = n..0;
-            for (k, &(a, b, sigma, _, m)) in trials.iter().enumerate() {
-                let mut fit = fits[k];
-                if fit.is_none() && a + 1 >= crested.start && b <= crested.end {
-                    raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
-                    fit = stretch_window(&pieces, tau * m, w);
-                }
-                let fit = fit.map(|t| t.max(MIN_STRETCH_WINDOW * w)).filter(|&t| {
-                    t + stretch_time(&self.topp, &self.grid[w0..], a, b)
-                        < (1.0 - 1e-3) * old_costs[k]
-                });
-                if let Some(t) = fit {
-                    stretches.push((a, b, t));
-                    continue;
-                }
-                let t = olds[k];
-                for g in &mut self.grid[w0 + a + 1..w0 + b] {
-                    g.a_scale *= t / (sigma * w);
-                    g.x_erode = f64::INFINITY;
-                }
-                if t < w {
-                    stretches.push((a, b, t));
-                }
-                back = back.start.min(a + 1)..back.end.max(b);
+            let fit = fit.map(|t| t.max(MIN_STRETCH_WINDOW * w)).filter(|&t| {
+                t + stretch_time(&self.topp, &self.grid[w0..], a, b) < (1.0 - 1e-3) * old_costs[k]
+            });
+            if let Some(t) = fit {
+                stretches.push((a, b, t));
+                continue;
             }
-            if !back.is_empty() {
-                self.topp
-                    .resolve(&self.grid[w0..], variant, self.x0, back, n);
+            let t = olds[k];
+            for g in &mut self.grid[w0 + a + 1..w0 + b] {
+                g.a_scale *= t / (sigma * w);
+                g.x_erode = f64::INFINITY;
             }
+            if t < w {
+                stretches.push((a, b, t));
+            }
+            back = back.start.min(a + 1)..back.end.max(b);
+        }
+        if !back.is_empty() {
+            self.topp
+                .resolve(&self.grid[w0..], variant, self.x0, back, n);
         }
         stretches
     }
