@@ -75,27 +75,32 @@
 //!    leaves rest at its start, so the TCP's motion along it is under the braking curve for
 //!    as far as it moves monotonically along it (lines, blends, fitted cubics); and along a
 //!    line ṡ is a one-dimensional jerk-limited motion, which between the caps of the line's
-//!    ends cannot rise above the crest it has room for. T*₂ ≤ it ≤ any jerk-limited
+//!    ends cannot rise above the crest it has room for; and where the path curls (κ² at
+//!    least K over a stretch) the turning centripetal acceleration is jerk along the
+//!    tangent, κ²v³, so the tangential acceleration of any motion above (‖t‖₁·J/K)^⅓ is
+//!    driven up until it passes its limit or the motion leaves the stretch, which caps the
+//!    speed inside it near that value (`planner::curl_cap`). T*₂ ≤ it ≤ any jerk-limited
 //!    plan, this one included (asserted on every test program, the property tests and the
 //!    corpus programs); T*₂ / it (`Stats::jerk_ceiling`) is the highest efficiency any
 //!    jerk-limited plan of this path can reach. It is a lower bound, not an optimum
-//!    (`notes-planning.md` §6 calls that T*₃): where the curvature is large it is near T*₂.
+//!    (`notes-planning.md` §6 calls that T*₃).
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
 //! programs of `cli/tests/corpus_plan.rs`)
-//! - On 13 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
+//! - On 14 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
 //!   on the blended path: their jerk ceilings are 0.36–0.78 (a 3-D relief raster, bear.nc,
 //!   0.55 against the 0.35 reached; a CAM relief, headrough.nc, 0.72 against 0.48; an
 //!   engraving, locket, 0.78 against 0.52; LHchips4 0.66 against 0.38; 3D_Chips 0.62 against
-//!   0.44; LinuxCNC's random-line and kink stress tests 0.36 and 0.38). Measured against the
+//!   0.44; LinuxCNC's random-line and kink stress tests 0.36 and 0.38; its spiral test of
+//!   0.01 mm chords, curling to a radius of 25 µm at the largest feed, 0.55 against 0.38,
+//!   0.97 before the curl caps). Measured against the
 //!   jerk-aware bound the plans reach 0.960 in all (Σ over the 74; 0.948 against T*₂), and 59
-//!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 5 others under 0.80, a PCB
+//!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 4 others under 0.80, a PCB
 //!   (TinyPOV, 0.58 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
 //!   0.74 against 0.91) dense in feed changes between G1 and G0, and a 25.4 mm square at
 //!   the largest feed (UGS's mixing_units, 0.63 against 0.86) all corners, where the FIR
 //!   filter holds every dip for its window; a CamBam profile of plunges, rapids and one arc
-//!   (Alien_Face) reaches 0.79; LinuxCNC's spiral test of 0.01 mm chords 0.38 against a
-//!   ceiling of 0.97, the bound being weak where the curvature is large.
+//!   (Alien_Face) reaches 0.79.
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.948 and 56 of them reach 0.80
 //!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends gridded to `FINE_STEP` at any feed, 54 with one filter window for
 //!   every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share

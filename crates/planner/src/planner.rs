@@ -233,6 +233,12 @@ fn stretch_time(topp: &Topp, grid: &[GridPoint], a: usize, b: usize) -> f64 {
     })
 }
 
+/// The curl caps' shortest stretch beyond a point (mm), and how many doublings of it are
+/// tried (up to 16 mm; a longer stretch's cap is lower, but slowly: the δ needed falls as
+/// 1/√length, and a stretch that no longer curls as tightly stops the doubling).
+const CURL_D0: f64 = 1.0 / 1024.0;
+const CURL_LEVELS: u32 = 15;
+
 /// Rows with a jerk limit: the joints, then X Y Z.
 const JERK_ROWS: usize = CART + 3;
 
@@ -302,6 +308,69 @@ fn stretch_window(pieces: &[(f64, f64)], k: f64, max: f64) -> Option<f64> {
     }
     let lag = lag.max(2.0 * k * peak);
     (lag <= max).then_some(lag)
+}
+
+/// κ² of the TCP path at `jet` (|p′ × p″|²/|p′|⁶), ‖t‖₁ of its unit tangent, and |p′|.
+fn curl_terms(jet: &Jet) -> [f64; 3] {
+    let p1: Vec3 = jet.d1.fixed_rows::<3>(0).into_owned();
+    let p2: Vec3 = jet.d2.fixed_rows::<3>(0).into_owned();
+    let n = p1.norm();
+    if n <= 0.0 {
+        return [0.0; 3];
+    }
+    [
+        p1.cross(&p2).norm_squared() / n.powi(6),
+        p1.abs().sum() / n,
+        n,
+    ]
+}
+
+/// The TCP speed no motion within per-axis acceleration `a` and jerk `j` can exceed at a
+/// point at least `dist` of path from either end of a stretch on which κ² ≥ `k2` and
+/// ‖t‖₁ ≤ `tm`; ∞ where none below `v_hi` follows.
+///
+/// With v the speed, t the unit tangent and a_t = a·t (so v̇ = a_t), ȧ_t = j·t + a·ṫ and
+/// a·ṫ = |a − a_t·t|²/v = κ²v³: the rotation of the centripetal acceleration is jerk along
+/// the tangent. |j·t| ≤ ‖t‖₁·J and |a_t| ≤ ‖t‖₁·A =: Â per axis, so on the stretch
+/// ȧ_t ≥ k2·v³ − tm·J, and with e = v − v* ≥ 0 that is ≥ δ + γ·e (δ = k2·v*³ − tm·J,
+/// γ = 3·k2·v*², the tangent of a convex function). If δ > 0 a motion at v* with a_t ≥ 0
+/// keeps accelerating (ë ≥ δ + γe), so d(a_t²)/dt ≥ d(2δe + γe²)/dt: a_t ≤ Â bounds e by
+/// e_m (2δ·e_m + γ·e_m² = Â²), and ė ≥ √(2δe + γe²) brings e there within
+/// T = u/√γ, cosh u = 1 + γ·e_m/δ (e = (δ/γ)(cosh √γt − 1) at least), covering at most
+/// v*·T + δ/γ^{3/2}·(sinh u − u): then a_t would pass Â, so the motion must have left the
+/// stretch. With a_t < 0 the same holds backwards in time. Where that length is less than
+/// `dist`, v* is impossible; it falls as v* rises, so the cap is found by bisection between
+/// (tm·J/k2)^⅓, where δ = 0, and `v_hi`.
+fn curl_cap(k2: f64, tm: f64, dist: f64, a: f64, j: f64, v_hi: f64) -> f64 {
+    if k2 <= 0.0 || dist <= 0.0 || !v_hi.is_finite() {
+        return f64::INFINITY;
+    }
+    let am = tm * a;
+    let reach = |v: f64| {
+        let delta = k2 * v * v * v - tm * j;
+        if delta <= 0.0 {
+            return f64::INFINITY;
+        }
+        let gamma = 3.0 * k2 * v * v;
+        let em = (am * am) / (delta + (delta * delta + gamma * am * am).sqrt());
+        let u = (1.0 + gamma * em / delta).acosh();
+        let g = gamma.sqrt();
+        v * u / g + delta / (gamma * g) * (u.sinh() - u)
+    };
+    if reach(v_hi) >= dist {
+        return f64::INFINITY;
+    }
+    // Bisection in log v (the bracket can span a factor of 100), to 0.1 %.
+    let (mut lo, mut hi) = ((tm * j / k2).cbrt().ln(), v_hi.ln());
+    while hi - lo > 1e-3 {
+        let mid = 0.5 * (lo + hi);
+        if reach(mid.exp()) < dist {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi.exp()
 }
 
 /// Whether path tangents `a` then `b` reverse the TCP's direction (through such a stop its
@@ -632,6 +701,9 @@ struct PointExtra {
     q1: Joints,
     q2: Joints,
     p2: Vec3,
+    /// For the jerk-aware bound's curl caps (`Planner::curl_caps`; zero without figures):
+    /// the TCP path's curvature κ², ‖t‖₁ of its unit tangent, and |p′|.
+    curl: [f64; 3],
     /// The path from the previous grid point to this one is one C² piece (within a segment,
     /// or across a join where q′ and q″ agree): knots between them may interpolate q′, q″.
     smooth: bool,
@@ -1023,6 +1095,11 @@ impl<'k> Planner<'k> {
             q1: pd.dq,
             q2: pd.ddq,
             p2: jet.d2.fixed_rows::<3>(0).into_owned(),
+            curl: if self.cfg.figures {
+                curl_terms(&jet)
+            } else {
+                [0.0; 3]
+            },
             smooth: true,
         };
         Ok((gp, ex, jet))
@@ -1756,6 +1833,7 @@ impl<'k> Planner<'k> {
         }
         // The bound again under the caps every jerk-limited motion obeys (same rows).
         self.crest_caps(n);
+        self.curl_caps(kc, n);
         self.aux.resolve(
             &self.grid[w0..],
             Variant::BoundJerk,
@@ -1975,6 +2053,123 @@ impl<'k> Planner<'k> {
                 for g in &mut grid[i0 + 1..i1] {
                     g.x_jbound = g.x_jbound.min(v * v);
                 }
+            }
+        }
+    }
+
+    /// The curl caps of the window's points (`curl_cap`): for each point where the path
+    /// turns tightly enough to cap it below its other caps, the stretches reaching d = 2⁻¹⁰,
+    /// 2⁻⁹, … mm of path beyond it on both sides without a stop, each with its least κ²
+    /// and largest ‖t‖₁ (sliding-window extremes, O(window) per length), and the lowest of
+    /// their caps. Path length between grid points is counted at the lower |p′| of the two,
+    /// so it is never overstated; κ² and ‖t‖₁ are those of the grid points, as every cap of
+    /// the bound is. Only the committed points [0, kc] get one: the rest are in the next
+    /// window too, with more path beyond them.
+    fn curl_caps(&mut self, kc: usize, n: usize) {
+        let w0 = self.w0;
+        let (a, j) = (self.lim.cart_accel, self.lim.cart_jerk);
+        let grid = &self.grid[w0..w0 + n];
+        let extra = &self.extra[w0..w0 + n];
+        // (point, speed cap so far, the TCP speed its other caps allow, whether a longer
+        // stretch can still lower it).
+        let mut cands: Vec<(usize, f64, f64, bool)> = Vec::new();
+        for i in 1..=kc.min(n.saturating_sub(2)) {
+            let [k2, t1, speed] = extra[i].curl;
+            let g = &grid[i];
+            let v_hi = g.x_cart.min(g.x_joint).min(g.x_jbound).sqrt() * speed;
+            // No stretch around i curls more than i itself, nor has a smaller ‖t‖₁.
+            if !g.stop && speed > 0.0 && v_hi.is_finite() && k2 * v_hi.powi(3) > t1 * j {
+                cands.push((i, f64::INFINITY, v_hi, true));
+            }
+        }
+        if cands.is_empty() {
+            return;
+        }
+        let mut c = Vec::with_capacity(n);
+        let mut stops = Vec::with_capacity(n + 1);
+        c.push(0.0);
+        stops.extend([0, usize::from(grid[0].stop)]);
+        for i in 1..n {
+            let l = (grid[i].s - grid[i - 1].s) * extra[i].curl[2].min(extra[i - 1].curl[2]);
+            c.push(c[i - 1] + l.max(0.0));
+            stops.push(stops[i] + usize::from(grid[i].stop));
+        }
+        // Sliding-window least κ² and largest ‖t‖₁ over the points lo..next.
+        let mut kmin: VecDeque<usize> = VecDeque::new();
+        let mut tmax: VecDeque<usize> = VecDeque::new();
+        for level in 0..CURL_LEVELS {
+            let d = CURL_D0 * f64::from(1u32 << level);
+            kmin.clear();
+            tmax.clear();
+            let mut next = 0usize;
+            let mut any = false;
+            // The stretch lo..=hi: the largest lo with c[i] − c[lo] ≥ d, the least hi with
+            // c[hi] − c[i] ≥ d (both rise with i); neither exists for longer stretches if
+            // not now.
+            let (mut lo_end, mut hi) = (0usize, 0usize); // lo_end: first with c > c[i] − d
+            for cand in cands.iter_mut().filter(|c| c.3) {
+                let (i, best, v_hi, _) = *cand;
+                while lo_end < n && c[lo_end] <= c[i] - d {
+                    lo_end += 1;
+                }
+                hi = hi.max(i);
+                while hi < n && c[hi] < c[i] + d {
+                    hi += 1;
+                }
+                if lo_end == 0 || hi >= n {
+                    cand.3 = false;
+                    continue;
+                }
+                let lo = lo_end - 1;
+                if stops[hi + 1] > stops[lo] {
+                    cand.3 = false;
+                    continue;
+                }
+                if lo > next {
+                    kmin.clear();
+                    tmax.clear();
+                    next = lo;
+                }
+                while next <= hi {
+                    let [k2, t1, _] = extra[next].curl;
+                    while kmin.back().is_some_and(|&b| extra[b].curl[0] >= k2) {
+                        kmin.pop_back();
+                    }
+                    kmin.push_back(next);
+                    while tmax.back().is_some_and(|&b| extra[b].curl[1] <= t1) {
+                        tmax.pop_back();
+                    }
+                    tmax.push_back(next);
+                    next += 1;
+                }
+                while kmin.front().is_some_and(|&f| f < lo) {
+                    kmin.pop_front();
+                }
+                while tmax.front().is_some_and(|&f| f < lo) {
+                    tmax.pop_front();
+                }
+                let (Some(&kf), Some(&tf)) = (kmin.front(), tmax.front()) else {
+                    continue;
+                };
+                let (k2, tm) = (extra[kf].curl[0], extra[tf].curl[1]);
+                let top = v_hi.min(best);
+                // Every longer stretch's cap is above (tm·J/k2)^⅓, which only rises: within
+                // 1 % of it, stop.
+                if k2 * top.powi(3) <= tm * j * 1.03 {
+                    cand.3 = false;
+                    continue;
+                }
+                any = true;
+                cand.1 = best.min(curl_cap(k2, tm, d, a, j, top));
+            }
+            if !any {
+                break;
+            }
+        }
+        for &(i, v, ..) in &cands {
+            if v.is_finite() {
+                let g = &mut self.grid[w0 + i];
+                g.x_jbound = g.x_jbound.min((v / extra[i].curl[2]).powi(2));
             }
         }
     }
@@ -2424,6 +2619,35 @@ mod tests {
         assert!(!rest_cap(&at(-100.0, [1.0, 0.0, 0.0]), &r, &lim, lim.max_feed).1);
         // At a slower feed the walk stops sooner.
         assert!(!rest_cap(&at(9.0, [1.0, 0.0, 0.0]), &r, &lim, 10.0).1);
+    }
+
+    /// On a circle of curvature κ uniform motion at (J/κ²)^⅓ keeps every axis within the jerk
+    /// limit (the jerk κ²v³ turns with the tangent), so no curl cap is below it, whatever the
+    /// stretch; over a long stretch the cap falls to (‖t‖₁·J/κ²)^⅓, and over a short one it
+    /// is higher or absent.
+    #[test]
+    fn the_curl_cap_is_above_uniform_circling_and_falls_to_its_asymptote() {
+        let lim = Limits::default();
+        let (a, j) = (lim.cart_accel, lim.cart_jerk);
+        let tm = 2f64.sqrt();
+        for r in [0.05, 0.5, 5.0] {
+            let k2 = 1.0 / (r * r);
+            let uniform = (j / k2).cbrt();
+            let asymptote = (tm * j / k2).cbrt();
+            let mut last = f64::INFINITY;
+            for dist in [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1e4] {
+                let v = curl_cap(k2, tm, dist, a, j, 1e3);
+                assert!(
+                    v >= asymptote && v >= uniform && v <= last,
+                    "R{r} d{dist}: {v}"
+                );
+                last = v;
+            }
+            assert!(last <= 1.01 * asymptote, "R{r}: {last} against {asymptote}");
+
+            // Below the other caps' speed nothing follows.
+            assert_eq!(curl_cap(k2, tm, 1.0, a, j, 0.9 * asymptote), f64::INFINITY);
+        }
     }
 
     /// A trapezoid (accelerate, cruise, brake) swings s̈ by its peak only where the cruise is at

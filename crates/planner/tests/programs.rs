@@ -654,3 +654,32 @@ fn a_line_from_rest_to_rest_is_the_jerk_limited_s_curve() {
         figures("rest to rest", &plan, &rep)
     );
 }
+
+/// Ten turns of a 0.5 mm circle at the largest feed. T*₂ runs it at the centripetal limit
+/// √(A·R) ≈ 39 mm/s; a motion within the per-axis jerk limit cannot keep above about
+/// (√2·J·R²)^⅓ ≈ 26 mm/s for long, since the turning centripetal acceleration is jerk along
+/// the tangent, κ²v³ (`curl_cap`), which no tangential jerk can cancel for more than a few
+/// milliseconds. The jerk-aware bound holds the circle to that, with room for the ends: at
+/// least 0.9 of the turns' length at 1.05 × that speed (1.16 s against T*₂'s 0.80 s; the
+/// plan takes 2.05 s). Without the curl caps it was T*₂, the cross-track jerk of a circle
+/// being zero.
+#[test]
+fn a_tight_circle_is_held_to_its_jerk_limited_speed_in_the_jerk_aware_bound() {
+    let lim = planner::Limits::default();
+    let r = 0.5;
+    let start = p(r, 0.0, Z, 0.0, 0.0, 0.0);
+    let moves = [arc(start, [0.0, 0.0, Z], true, 10, 20_000.0, 1)];
+    let (plan, rep) = run_from(start, &moves);
+    assert_clean("tight circle", &plan, &rep, 0.01);
+    let len = 10.0 * std::f64::consts::TAU * r;
+    let v = (2f64.sqrt() * lim.cart_jerk * r * r).cbrt();
+    assert!(v < (lim.cart_accel * r).sqrt());
+    let s = &plan.stats;
+    assert!(
+        s.bound_jerk_s >= 0.9 * len / (1.05 * v) && s.bound_s < 0.8 * s.bound_jerk_s,
+        "T*₂ {} s, jerk-aware bound {} s, {len} mm at {v} mm/s: {} s",
+        s.bound_s,
+        s.bound_jerk_s,
+        len / v
+    );
+}
