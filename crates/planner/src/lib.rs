@@ -86,7 +86,7 @@
 //!    (`notes-planning.md` §6 calls that T*₃).
 //!
 //! # Known limits (measured by `tests/programs.rs`, `examples/throughput.rs` and the corpus
-//! programs of `cli/tests/corpus_plan.rs`)
+//! programs of `cli/tests/corpus_plan.rs`; the corpus sums by `cli/tests/corpus_figures.rs`)
 //! - On 14 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
 //!   on the blended path: their jerk ceilings are 0.36–0.78 (a 3-D relief raster, bear.nc,
 //!   0.55 against the 0.35 reached; a CAM relief, headrough.nc, 0.72 against 0.48; an
