@@ -1866,7 +1866,9 @@ impl<'k> Planner<'k> {
     /// v/(kA) + T; `tests/programs.rs` checks a line against it). The sooner of the two is
     /// kept. On the 74 corpus programs of ≥ 0.5 s: 0.41 % less time (geometric mean;
     /// tangent_check 4.2 %, a calibration pattern 3.8 %, text engraving and FreeCAD's test
-    /// programs 1.2–1.9 %), every limit held, 1 % more repairs. The window changes only at
+    /// programs 1.2–1.9 %), every limit held, 1 % more repairs (the dip holds of
+    /// `topp::erode` and the repairs change the raw profile after it is measured here; the
+    /// knot checks cover what they change). The window changes only at
     /// the end of a standstill at least as long as both windows (`profile::Raw::switch`),
     /// where raw and filtered motion rest; the stretches are independent TOPP problems
     /// (x = 0 at both ends), so changing one leaves the others' solutions alone.
