@@ -15,26 +15,14 @@
 mod common;
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 
-use common::{hexaglide, num, tmp};
+use common::{corpus, hexaglide, num, tmp};
 use serde_json::Value;
 
 /// Programs shorter than this (s) are left out of the sums (test snippets, subroutines).
 const SHORTEST: f64 = 0.5;
-
-fn corpus() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/corpus");
-    if dir.join("MANIFEST.tsv").is_file() {
-        return Some(dir);
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("corpus not found at {} (required under CI)", dir.display());
-    }
-    eprintln!("notice: corpus not found at {}; skipping", dir.display());
-    None
-}
 
 /// The manifest's programs, by relative path.
 fn programs(dir: &Path) -> Vec<String> {

@@ -7,9 +7,7 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-
-use common::{hexaglide, num, tmp};
+use common::{corpus, hexaglide, num, tmp};
 
 /// (program, path tolerance in mm — `G64 P` (+ Q) or the machine's default 0.01 —,
 /// efficiency floor a little under what was measured).
@@ -30,18 +28,6 @@ const PROGRAMS: &[(&str, f64, f64)] = &[
     // G64 P0.1 Q0.01 (mm): merged CAM points, then blended or fitted.
     ("linuxcnc-tp-nc_files/performance/LHchips4.ngc", 0.11, 0.31),
 ];
-
-fn corpus() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/corpus");
-    if dir.join("MANIFEST.tsv").is_file() {
-        return Some(dir);
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("corpus not found at {} (required under CI)", dir.display());
-    }
-    eprintln!("notice: corpus not found at {}; skipping", dir.display());
-    None
-}
 
 #[test]
 fn corpus_cam_programs_hold_every_limit_within_their_tolerance() {

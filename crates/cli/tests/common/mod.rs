@@ -30,6 +30,20 @@ pub fn tmp(name: &str) -> Scratch {
     Scratch::new(name)
 }
 
+/// The shared corpus beside the checkout (`../shared/corpus`), or None with a notice where it
+/// is absent; under CI its absence is a failure.
+pub fn corpus() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/corpus");
+    if dir.join("MANIFEST.tsv").is_file() {
+        return Some(dir);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("corpus not found at {} (required under CI)", dir.display());
+    }
+    eprintln!("notice: corpus not found at {}; skipping", dir.display());
+    None
+}
+
 /// A number in a JSON report (panics naming the key).
 pub fn num(v: &serde_json::Value, key: &str) -> f64 {
     v[key].as_f64().unwrap_or_else(|| panic!("{key} in {v}"))
