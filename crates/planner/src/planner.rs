@@ -261,6 +261,15 @@ fn row_jerk_scale(g: &GridPoint, weights: &[f64; JERK_ROWS]) -> f64 {
     (0..JERK_ROWS).fold(0.0f64, |m, r| m.max(g.a[r].abs() * weights[r]))
 }
 
+/// Whether `x` rises (or stays) to a peak and then only falls (or stays).
+fn unimodal(x: &[f64]) -> bool {
+    let peak = x
+        .iter()
+        .enumerate()
+        .fold(0, |k, (i, &v)| if v > x[k] { i } else { k });
+    x[..=peak].windows(2).all(|p| p[1] >= p[0]) && x[peak..].windows(2).all(|p| p[1] <= p[0])
+}
+
 /// The shortest filter window t (s) under which the raw pieces `(dt, s̈)` of a stretch, at
 /// rest before and after, hold k·|s̈_r(t′) − s̈_r(t′ − t)| ≤ t for all t′ (the filtered s⃛
 /// times k, within 1): from k·max|s̈| (one step from rest) up, each try the window its
@@ -1950,8 +1959,12 @@ impl<'k> Planner<'k> {
         let mut crested = n..0;
         for &(a, b, _, _, m) in &trials {
             raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
-            let fit = stretch_window(&pieces, tau * m, w);
-            if fit.is_none() {
+            // Only a single rise and fall, the move the measured window is derived for: a
+            // dip inside the stretch is held by `topp::erode` and may be lowered by repairs
+            // after this measurement (on the corpus the guard moves no program by 0.25 %).
+            let hump = unimodal(&self.topp.x[a..=b]);
+            let fit = stretch_window(&pieces, tau * m, w).filter(|_| hump);
+            if fit.is_none() && hump {
                 let (u1, u2) = pieces
                     .iter()
                     .fold((0.0f64, 0.0f64), |(p, q), &(_, u)| (p.max(u), q.max(-u)));
