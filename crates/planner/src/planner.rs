@@ -2680,6 +2680,9 @@ mod tests {
         assert!((t - 2.0 * k * u).abs() < 1e-12, "{t}");
         let triangle = [(0.05, u), (0.05, -u)];
         assert_eq!(stretch_window(&triangle, k, 1.0), Some(2.0 * k * u));
+        // Only single humps take it (`unimodal`).
+        assert!(unimodal(&[0.0, 1.0, 2.0, 2.0, 1.0, 0.0]) && unimodal(&[0.0, 3.0, 3.0]));
+        assert!(!unimodal(&[0.0, 2.0, 1.0, 2.0, 0.0]));
         assert_eq!(stretch_window(&triangle, k, 1.5 * k * u), None);
         // Every lag step the window allows is within it: sampled densely.
         for pieces in [&trapezoid[..], &short[..], &triangle[..]] {
