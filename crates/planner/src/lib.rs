@@ -98,12 +98,13 @@
 //!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 4 others under 0.80, a PCB
 //!   (TinyPOV, 0.58 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
 //!   0.74 against 0.91) dense in feed changes between G1 and G0, and a 25.4 mm square at
-//!   the largest feed (UGS's mixing_units, 0.63 against 0.86) all corners, where the FIR
-//!   filter holds every dip for its window; a CamBam profile of plunges, rapids and one arc
+//!   the largest feed (UGS's mixing_units, 0.63 against 0.86; under G61 0.73, each side a
+//!   stop-to-stop S-curve) all corners, where the FIR filter holds every dip for its window;
+//!   a CamBam profile of plunges, rapids and one arc
 //!   (Alien_Face) reaches 0.79.
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.948 and 56 of them reach 0.80
-//!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends gridded to `FINE_STEP` at any feed, 54 with one filter window for
-//!   every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
+//!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends
+//!   gridded to `FINE_STEP` at any feed, 54 with one filter window for every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
 //!   on blends and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the
 //!   envelope at the full acceleration and T = 2A/J; on the 52 measured earlier, 0.81 before
 //!   arc blending and 0.87 before repairs were confined to the stretch they fix). Arc joins are blended: 0.81 → 0.87
