@@ -98,9 +98,9 @@
 //!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 4 others under 0.80, a PCB
 //!   (TinyPOV, 0.58 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
 //!   0.74 against 0.91) dense in feed changes between G1 and G0, and a 25.4 mm square at
-//!   the largest feed (UGS's mixing_units, 0.63 against 0.86; under G61 0.73, each side a
-//!   stop-to-stop S-curve) all corners, where the FIR filter holds every dip for its window;
-//!   a CamBam profile of plunges, rapids and one arc
+//!   the largest feed (UGS's mixing_units, 0.63 against 0.86; under G61 it takes 1.42 s
+//!   instead of 1.65 s, each side a stop-to-stop S-curve) all corners, where the FIR filter
+//!   holds every dip for its window; a CamBam profile of plunges, rapids and one arc
 //!   (Alien_Face) reaches 0.79.
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.948 and 56 of them reach 0.80
 //!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends
