@@ -1955,7 +1955,8 @@ impl<'k> Planner<'k> {
         // (v_p² − v_c²)·h of path to a cruise, h = (1/u₁ + 1/u₂)/2, which takes t at v_c:
         // h·v_c² + t·v_c − h·v_p² = 0.
         let mut pieces = Vec::new();
-        let mut fits: Vec<Option<f64>> = Vec::with_capacity(trials.len());
+        // Each stretch's measured window, or None and whether its crest was capped.
+        let mut fits: Vec<(Option<f64>, bool)> = Vec::with_capacity(trials.len());
         let mut crested = n..0;
         for &(a, b, _, _, m) in &trials {
             raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
@@ -1983,9 +1984,11 @@ impl<'k> Planner<'k> {
                         g.x_erode = g.x_erode.min(vc * vc);
                     }
                     crested = crested.start.min(a + 1)..crested.end.max(b);
+                    fits.push((None, true));
+                    continue;
                 }
             }
-            fits.push(fit);
+            fits.push((fit, false));
         }
         if !crested.is_empty() {
             self.topp
@@ -1993,8 +1996,8 @@ impl<'k> Planner<'k> {
         }
         let mut back = n..0;
         for (k, &(a, b, sigma, _, m)) in trials.iter().enumerate() {
-            let mut fit = fits[k];
-            if fit.is_none() && a + 1 >= crested.start && b <= crested.end {
+            let (mut fit, capped) = fits[k];
+            if capped {
                 raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
                 fit = stretch_window(&pieces, tau * m, w);
             }
