@@ -226,11 +226,16 @@ fn raw_pieces(topp: &Topp, grid: &[GridPoint], a: usize, b: usize, out: &mut Vec
     }
 }
 
-/// The raw duration of points a..b of `grid` under `topp`'s solution.
-fn stretch_time(topp: &Topp, grid: &[GridPoint], a: usize, b: usize) -> f64 {
-    (a..b).fold(0.0, |d, i| {
-        d + interval_time(grid[i + 1].s - grid[i].s, topp.x[i], topp.x[i + 1])
-    })
+/// A stretch between two stops that `Planner::stretch_windows` plans with its own window:
+/// its points a..b of the window, the acceleration share σ it tries, T′ = √(v·T/u) before
+/// clamping, and M (`row_jerk_scale`, the largest over its points).
+#[derive(Debug, Clone, Copy)]
+struct Trial {
+    a: usize,
+    b: usize,
+    sigma: f64,
+    t_old: f64,
+    m: f64,
 }
 
 /// The curl caps' shortest stretch beyond a point (mm), and how many doublings of it are
@@ -321,8 +326,7 @@ fn stretch_window(pieces: &[(f64, f64)], k: f64, max: f64) -> Option<f64> {
 
 /// κ² of the TCP path at `jet` (|p′ × p″|²/|p′|⁶), ‖t‖₁ of its unit tangent, and |p′|.
 fn curl_terms(jet: &Jet) -> [f64; 3] {
-    let p1: Vec3 = jet.d1.fixed_rows::<3>(0).into_owned();
-    let p2: Vec3 = jet.d2.fixed_rows::<3>(0).into_owned();
+    let (p1, p2) = (tcp(&jet.d1), tcp(&jet.d2));
     let n = p1.norm();
     if n <= 0.0 {
         return [0.0; 3];
@@ -657,7 +661,7 @@ pub struct Stats {
     /// T*₂: time-optimal duration under the same velocity and acceleration limits, no jerk.
     pub bound_s: f64,
     /// T*₂ with the speed caps every jerk-limited motion along the path obeys (`x_jbound`:
-    /// `normal_jerk_cap`, `stop_cap`, `rest_cap`, `crest_cap`): no plan within the jerk limits
+    /// `normal_jerk_cap`, `stop_cap`, `rest_cap`, `crest_cap`, `curl_cap`): no plan within the jerk limits
     /// can beat it either, so bound_s / bound_jerk_s is the highest efficiency any such plan
     /// can reach.
     pub bound_jerk_s: f64,
@@ -1891,7 +1895,7 @@ impl<'k> Planner<'k> {
         let w0 = self.w0;
         let tau = self.lim.fir_window(1.0);
         let weights = row_jerk_weights(&self.lim);
-        let mut trials: Vec<(usize, usize, f64, f64, f64)> = Vec::new();
+        let mut trials: Vec<Trial> = Vec::new();
         let mut from = self.grid[w0].stop.then_some(0);
         for b in 1..=kc {
             if !self.grid[w0 + b].stop {
@@ -1914,7 +1918,13 @@ impl<'k> Planner<'k> {
                     let sigma = (v / (u * tau * m * u))
                         .sqrt()
                         .clamp(MIN_STRETCH_WINDOW, 1.0 / self.cfg.accel_share);
-                    trials.push((a, b, sigma, (v * w / u).sqrt(), m));
+                    trials.push(Trial {
+                        a,
+                        b,
+                        sigma,
+                        t_old: (v * w / u).sqrt(),
+                        m,
+                    });
                 }
             }
             from = Some(b);
@@ -1926,9 +1936,9 @@ impl<'k> Planner<'k> {
         // T′ first, then σ with its measured window. The stops themselves keep their scale:
         // an interval's rows hold at both ends, so the stretch's inner points scale every
         // interval of it and none beyond.
-        let scaled = trials[0].0 + 1..trials[trials.len() - 1].1;
+        let scaled = trials[0].a + 1..trials[trials.len() - 1].b;
         let mut olds = Vec::with_capacity(trials.len());
-        for &(a, b, _, t_old, _) in &trials {
+        for &Trial { a, b, t_old, .. } in &trials {
             let t = t_old.clamp(MIN_STRETCH_WINDOW * w, w);
             let t = if t < 0.8 * w { t } else { w };
             for g in &mut self.grid[w0 + a + 1..w0 + b] {
@@ -1942,9 +1952,9 @@ impl<'k> Planner<'k> {
         let old_costs: Vec<f64> = trials
             .iter()
             .zip(&olds)
-            .map(|(&(a, b, ..), &t)| t + stretch_time(&self.topp, win, a, b))
+            .map(|(tr, &t)| t + self.topp.duration_of(win, tr.a..tr.b))
             .collect();
-        for (&(a, b, sigma, ..), &t) in trials.iter().zip(&olds) {
+        for (&Trial { a, b, sigma, .. }, &t) in trials.iter().zip(&olds) {
             for g in &mut self.grid[w0 + a + 1..w0 + b] {
                 g.a_scale *= sigma * w / t;
             }
@@ -1958,7 +1968,7 @@ impl<'k> Planner<'k> {
         // Each stretch's measured window, or None and whether its crest was capped.
         let mut fits: Vec<(Option<f64>, bool)> = Vec::with_capacity(trials.len());
         let mut crested = n..0;
-        for &(a, b, _, _, m) in &trials {
+        for &Trial { a, b, m, .. } in &trials {
             raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
             // Only a single rise and fall, the move the measured window is derived for: a
             // dip inside the stretch is held by `topp::erode` and may be lowered by repairs
@@ -1995,14 +2005,14 @@ impl<'k> Planner<'k> {
                 .resolve(&self.grid[w0..], variant, self.x0, crested.clone(), n);
         }
         let mut back = n..0;
-        for (k, &(a, b, sigma, _, m)) in trials.iter().enumerate() {
+        for (k, &Trial { a, b, sigma, m, .. }) in trials.iter().enumerate() {
             let (mut fit, capped) = fits[k];
             if capped {
                 raw_pieces(&self.topp, &self.grid[w0..], a, b, &mut pieces);
                 fit = stretch_window(&pieces, tau * m, w);
             }
             let fit = fit.map(|t| t.max(MIN_STRETCH_WINDOW * w)).filter(|&t| {
-                t + stretch_time(&self.topp, &self.grid[w0..], a, b) < (1.0 - 1e-3) * old_costs[k]
+                t + self.topp.duration_of(&self.grid[w0..], a..b) < (1.0 - 1e-3) * old_costs[k]
             });
             if let Some(t) = fit {
                 stretches.push((a, b, t));

@@ -51,8 +51,9 @@ pub(crate) struct GridPoint {
     /// planner's own caps are `x_jerk`): the cross-track jerk's (`planner::normal_jerk_cap`,
     /// exact where the curvature is zero, at the ends of corner blends), the braking curve's
     /// next to stops that are not reversals (`planner::stop_cap`) and next to the rests of
-    /// the directions across a corner's lines (`planner::rest_cap`), and the crests a line has
-    /// room for between its ends' caps (`planner::crest_cap`).
+    /// the directions across a corner's lines (`planner::rest_cap`), the crests a line has
+    /// room for between its ends' caps (`planner::crest_cap`), and the speed a curling
+    /// stretch holds a motion near (`planner::curl_cap`).
     pub x_jbound: f64,
     /// Caps of the envelope only: a blend's share of the feed, then those the profile repair
     /// adds.
@@ -679,8 +680,13 @@ impl Topp {
 
     /// Duration of intervals [0, k) of the last solution (dwells not included).
     pub fn duration(&self, grid: &[GridPoint], k: usize) -> f64 {
+        self.duration_of(grid, 0..k)
+    }
+
+    /// Duration of the intervals in `range` of the last solution (dwells not included).
+    pub fn duration_of(&self, grid: &[GridPoint], range: std::ops::Range<usize>) -> f64 {
         let mut t = 0.0;
-        for i in 0..k.min(grid.len().saturating_sub(1)) {
+        for i in range.start..range.end.min(grid.len().saturating_sub(1)) {
             t += interval_time(grid[i + 1].s - grid[i].s, self.x[i], self.x[i + 1]);
         }
         t
