@@ -101,7 +101,15 @@
 //!   the largest feed (UGS's mixing_units, 0.63 against 0.86; under G61 it takes 1.42 s
 //!   instead of 1.65 s, each side a stop-to-stop S-curve) all corners, where the FIR filter
 //!   holds every dip for its window; a CamBam profile of plunges, rapids and one arc
-//!   (Alien_Face) reaches 0.79.
+//!   (Alien_Face) reaches 0.79. Tried and not kept: stretches between deep dips (≤ 0.1 of
+//!   the crests either side) planned like those between stops, with their own windows,
+//!   switched at the dip's flat bottom (every window centred on the same lag T/2, so that
+//!   a switch at constant speed is continuous to the jerk): mixing_units 1.65 → 1.48 s, but
+//!   the 74 programs' geometric mean +0.09 % (a stress test +9 %, engraving +2.5 %); the
+//!   bottoms must stay flat through the repairs (a repair lowering part of one left the
+//!   wrong window running into the next stretch, 5 % over the jerk limit, unrepaired), and
+//!   held for a stretch's own shorter window a dip inside it let the filter cross the feed
+//!   by 10⁻⁴ between knots (DXF473, 3 % sooner).
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.948 and 56 of them reach 0.80
 //!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends
 //!   gridded to `FINE_STEP` at any feed, 54 with one filter window for every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
