@@ -109,7 +109,14 @@
 //!   bottoms must stay flat through the repairs (a repair lowering part of one left the
 //!   wrong window running into the next stretch, 5 % over the jerk limit, unrepaired), and
 //!   held for a stretch's own shorter window a dip inside it let the filter cross the feed
-//!   by 10⁻⁴ between knots (DXF473, 3 % sooner).
+//!   by 10⁻⁴ between knots (DXF473, 3 % sooner). What any jerk layer could still win at the
+//!   corner speeds these plans have (`cli/tests/profile_model.rs`: ideal jerk-limited
+//!   S-curves between consecutive minima of the planned TCP speed, optimistic: TCP limits
+//!   only): TinyPOV's cuts 512.9 → 419.2 s, so ≤ 0.66 for the program; mixing_units
+//!   1.0 → 0.8 s of its 1.6 s, ≤ 0.70; Alien_Face's cuts 2.9 → 2.4 s of 13.4 s, enough for
+//!   0.80. On the first two the corner speeds themselves bind (the envelope's geometric
+//!   jerk caps through each blend, `normal_jerk_cap`), not the filter; the jerk-aware bound
+//!   caps the blends only at their ends, where the curvature is zero.
 //! - On the 74 corpus programs that plan, Σbound/Σduration is 0.948 and 56 of them reach 0.80
 //!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends
 //!   gridded to `FINE_STEP` at any feed, 54 with one filter window for every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
