@@ -53,8 +53,10 @@
 //!    dips of corner-dense programs; k = 0.5 halves T and costs rapids from rest a little
 //!    (74 corpus programs Σbound/Σduration 0.900 → 0.923; the trade is measured in `Config`).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
-//!    a stop is planned and all but its last `reserve` mm committed; memory depends on the
-//!    window, not on the program (7.0 MB peak RSS for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
+//!    a stop is planned and all but its last `reserve` mm committed (or up to the last stop in
+//!    the later half of that, so that a stretch between stops is committed whole and gets
+//!    its own window, §3); memory depends on the window, not on the program (7.0 MB peak RSS
+//!    for 10⁵ and for 10⁶ lines, `examples/memory.rs`).
 //! 5. **Output** (`output.rs`): knots every `knot_period` with exact IK position and velocity of
 //!    every joint (q′ and q″ at a knot are the Hermite interpolation, in s, of the exact values
 //!    at the grid points around it wherever the path between them is C²; across stops,
@@ -94,30 +96,31 @@
 //!   0.44; LinuxCNC's random-line and kink stress tests 0.36 and 0.38; its spiral test of
 //!   0.01 mm chords, curling to a radius of 25 µm at the largest feed, 0.55 against 0.38,
 //!   0.97 before the curl caps). Measured against the
-//!   jerk-aware bound the plans reach 0.960 in all (Σ over the 74; 0.948 against T*₂), and 59
-//!   of the 74 reach 0.80 of it; 56 reach 0.80 of T*₂. Of the 4 others under 0.80, a PCB
+//!   jerk-aware bound the plans reach 0.961 in all (Σ over the 74; 0.949 against T*₂), and 59
+//!   of the 74 reach 0.80 of it; 57 reach 0.80 of T*₂. Of the 3 others under 0.80, a PCB
 //!   (TinyPOV, 0.58 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
 //!   0.74 against 0.91) dense in feed changes between G1 and G0, and a 25.4 mm square at
 //!   the largest feed (UGS's mixing_units, 0.63 against 0.86; under G61 it takes 1.42 s
 //!   instead of 1.65 s, each side a stop-to-stop S-curve) all corners, where the FIR filter
-//!   holds every dip for its window; a CamBam profile of plunges, rapids and one arc
-//!   (Alien_Face) reaches 0.79. Tried and not kept: stretches between deep dips (≤ 0.1 of
-//!   the crests either side) planned like those between stops, with their own windows,
-//!   switched at the dip's flat bottom (every window centred on the same lag T/2, so that
-//!   a switch at constant speed is continuous to the jerk): mixing_units 1.65 → 1.48 s, but
-//!   the 74 programs' geometric mean +0.09 % (a stress test +9 %, engraving +2.5 %); the
-//!   bottoms must stay flat through the repairs (a repair lowering part of one left the
-//!   wrong window running into the next stretch, 5 % over the jerk limit, unrepaired), and
-//!   held for a stretch's own shorter window a dip inside it let the filter cross the feed
-//!   by 10⁻⁴ between knots (DXF473, 3 % sooner). What any jerk layer could still win at the
-//!   corner speeds these plans have (`cli/tests/profile_model.rs`: ideal jerk-limited
-//!   S-curves between consecutive minima of the planned TCP speed, optimistic: TCP limits
-//!   only): TinyPOV's cuts 512.9 → 419.2 s, so ≤ 0.66 for the program; mixing_units
-//!   1.0 → 0.8 s of its 1.6 s, ≤ 0.70; Alien_Face's cuts 2.9 → 2.4 s of 13.4 s, enough for
-//!   0.80. On the first two the corner speeds themselves bind (the envelope's geometric
-//!   jerk caps through each blend, `normal_jerk_cap`), not the filter; the jerk-aware bound
-//!   caps the blends only at their ends, where the curvature is zero.
-//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.948 and 56 of them reach 0.80
+//!   holds every dip for its window. What any jerk layer could still win at the corner
+//!   speeds these plans have (`cli/tests/profile_model.rs`: ideal jerk-limited S-curves
+//!   between consecutive minima of the planned TCP speed, optimistic: TCP limits only):
+//!   TinyPOV's cuts 513.9 → 425.8 s, so ≤ 0.66 for the program; mixing_units 1.0 → 0.8 s of
+//!   its 1.65 s, ≤ 0.70. On both the corner speeds themselves bind (a 90° corner within
+//!   0.01 mm: 3–4 mm/s under the envelope's geometric-jerk cap, `CORNER_JERK_SHARE`; the
+//!   jerk-aware bound caps a blend only at its ends, where the curvature is zero), not the
+//!   filter. A CamBam profile of plunges, rapids and one arc (Alien_Face) reaches 0.81
+//!   (0.79 while its 39–52 mm rapids between stops, split by window commit points or
+//!   refused a window of their own, ran 20–25 % over their S-curves). Tried and not kept:
+//!   stretches between deep dips (≤ 0.1 of the crests either side) planned like those
+//!   between stops, with their own windows, switched at the dip's flat bottom (every window
+//!   centred on the same lag T/2, so that a switch at constant speed is continuous to the
+//!   jerk): mixing_units 1.65 → 1.48 s, but the 74 programs' geometric mean +0.09 % (a
+//!   stress test +9 %, engraving +2.5 %); the bottoms must stay flat through the repairs (a
+//!   repair lowering part of one left the wrong window running into the next stretch, 5 %
+//!   over the jerk limit, unrepaired), and held for a stretch's own shorter window a dip
+//!   inside it let the filter cross the feed by 10⁻⁴ between knots (DXF473, 3 % sooner).
+//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.949 and 57 of them reach 0.80
 //!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends
 //!   gridded to `FINE_STEP` at any feed, 54 with one filter window for every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
 //!   on blends and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the

@@ -87,8 +87,9 @@ pub struct Config {
     /// ends at a stop, so any value is safe; shorter is slower.
     pub lookahead: f64,
     /// Path (mm) at the end of a window that is planned again with the next one (at least
-    /// half the window is committed): ≥ the stopping distance keeps the commit time-optimal
-    /// (37.5 mm at the default joint limits, notes-planning.md §6).
+    /// half the window is committed, then back to the last stop in the later half of that):
+    /// ≥ the stopping distance keeps the commit time-optimal (37.5 mm at the default joint
+    /// limits, notes-planning.md §6).
     pub reserve: f64,
     /// Most grid points in one window (bounds memory on dense programs).
     pub max_window_points: usize,

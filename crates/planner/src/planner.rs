@@ -1440,7 +1440,17 @@ impl<'k> Planner<'k> {
             // window's end cannot reach back further than a stopping distance.
             let keep_from = (s1 - self.cfg.reserve).max(s0 + 0.5 * (s1 - s0));
             let by_s = win.partition_point(|p| p.s <= keep_from).saturating_sub(1);
-            by_s.clamp(1, n - 1)
+            let kc = by_s.clamp(1, n - 1);
+            // Back to the last stop in the later half of that, if any: a stretch between two
+            // stops is planned with its own window only where a window commits it whole
+            // (`stretch_windows`), and a commit point inside one split it into two planned
+            // with T (Alien_Face's 49 mm rapid 25 % over its S-curve; corpus: geometric
+            // mean of durations −0.11 %, song −2.4 %, Alien_Face −1.5 %, enclosure +0.2 %,
+            // no other slower by 0.05 %, planning as before).
+            (kc / 2..=kc)
+                .rev()
+                .find(|&j| j > 0 && win[j].stop)
+                .unwrap_or(kc)
         };
         if self.stats.windows == 1 && self.grid[w0].dwell > 0.0 {
             self.raw.push(self.grid[w0].dwell, 0.0, 0.0);
@@ -1915,8 +1925,14 @@ impl<'k> Planner<'k> {
                     .iter()
                     .fold(0.0f64, |m, g| m.max(row_jerk_scale(g, &weights)));
                 if u > 0.0 && v > 0.0 && m > 0.0 {
+                    // At most the share whose single step from rest fits the default
+                    // window (τ·M·σ·u ≤ T): above it `stretch_window` finds no window and
+                    // the stretch fell back to T and k·A (Alien_Face's rapids of 39 mm at
+                    // the whole A, each 20 % over the S-curve; corpus: geometric mean of
+                    // durations −0.04 %, none slower by 0.05 %).
                     let sigma = (v / (u * tau * m * u))
                         .sqrt()
+                        .min(0.999 * w / (tau * m * u))
                         .clamp(MIN_STRETCH_WINDOW, 1.0 / self.cfg.accel_share);
                     trials.push(Trial {
                         a,
