@@ -3,9 +3,10 @@
 //! the servo-rate trajectory (the dips at corners and stops) and, for each stretch between two
 //! consecutive minima at the cutting level, compares its time with the time-optimal
 //! one-dimensional jerk-limited motion over the same distance from the one minimum speed to
-//! the other, at rest acceleration at both (a minimum of a C¹ speed has zero acceleration),
+//! the other, at zero acceleration at both (a minimum of a C¹ speed has zero acceleration),
 //! under the feed and the TCP's per-axis acceleration and jerk limits along the chord between
-//! them (joint limits left out, so the model is optimistic). Ignored by default:
+//! them (joint limits left out, the path between taken as that chord: a model of what is
+//! left to win, not a bound). Ignored by default:
 //!
 //! ```text
 //! HEXAGLIDE_MODEL=tinyg/TinyPOV.PCB.gcode HEXAGLIDE_MODEL_FEED=25 HEXAGLIDE_MODEL_Z=-560 \
@@ -14,6 +15,9 @@
 //!
 //! `HEXAGLIDE_MODEL_FEED` is the cutting feed (mm/s), `HEXAGLIDE_MODEL_Z` the TCP z (mm) below
 //! which the stretch counts as cutting; the limits are the default machine's (`Limits`).
+//! Without a feed each stretch keeps the peak speed the plan reached in it (programs of
+//! several feeds; the model then wins only by the shape of its rises and falls); without a
+//! z every stretch counts. With no program named, the PCB above at its F1500.
 
 mod common;
 
@@ -84,9 +88,13 @@ fn the_plan_between_its_own_corner_speeds_against_ideal_s_curves() {
             .and_then(|v| v.parse().ok())
             .unwrap_or(d)
     };
+    let pcb = std::env::var_os("HEXAGLIDE_MODEL").is_none();
     let (feed, z_cut) = (
-        env("HEXAGLIDE_MODEL_FEED", 25.0),
-        env("HEXAGLIDE_MODEL_Z", -560.0),
+        env("HEXAGLIDE_MODEL_FEED", if pcb { 25.0 } else { f64::NAN }),
+        env(
+            "HEXAGLIDE_MODEL_Z",
+            if pcb { -560.0 } else { f64::INFINITY },
+        ),
     );
     let text = std::fs::read_to_string(dir.join(&name)).expect("corpus program readable");
     let file = tmp("profile_model.nc");
@@ -129,7 +137,7 @@ fn the_plan_between_its_own_corner_speeds_against_ideal_s_curves() {
         })
         .collect();
     let minima: Vec<usize> = (1..v.len() - 1)
-        .filter(|&i| v[i] <= v[i - 1] && v[i] < v[i + 1] && v[i] < 0.9 * feed)
+        .filter(|&i| v[i] <= v[i - 1] && v[i] < v[i + 1] && (feed.is_nan() || v[i] < 0.9 * feed))
         .collect();
     let lim = Limits::default();
     let (mut plan, mut model, mut n) = (0.0, 0.0, 0);
@@ -144,7 +152,12 @@ fn the_plan_between_its_own_corner_speeds_against_ideal_s_curves() {
             .map(|k| (rows[b][k] - rows[a][k]).abs() / dist(&rows[a], &rows[b]))
             .fold(0.0f64, f64::max)
             .max(1e-9);
-        let Some(m) = least_time(v[a], v[b], len, feed, lim.cart_accel / u, lim.cart_jerk / u)
+        let top = if feed.is_nan() {
+            v[a..=b].iter().fold(0.0f64, |m, &x| m.max(x))
+        } else {
+            feed
+        };
+        let Some(m) = least_time(v[a], v[b], len, top, lim.cart_accel / u, lim.cart_jerk / u)
         else {
             continue;
         };
@@ -154,9 +167,14 @@ fn the_plan_between_its_own_corner_speeds_against_ideal_s_curves() {
     }
     let total = rows.last().map_or(0.0, |r| r[0]);
     println!(
-        "{name}: {total:.1} s in all; {n} stretches between speed minima at the cutting level: \
-         {plan:.1} s planned, {model:.1} s as ideal jerk-limited S-curves between the same minima \
-         ({:.1} s, {:.1} % of the program, to win at these corner speeds)",
+        "{name}: {total:.1} s in all; {n} stretches between speed minima{}: {plan:.1} s \
+         planned, {model:.1} s as ideal jerk-limited S-curves between the same minima ({:.1} s, \
+         {:.1} % of the program, to win at these corner speeds)",
+        if z_cut.is_finite() {
+            format!(" below z = {z_cut}")
+        } else {
+            String::new()
+        },
         plan - model,
         100.0 * (plan - model) / total
     );

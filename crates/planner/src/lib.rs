@@ -104,12 +104,16 @@
 //!   instead of 1.65 s, each side a stop-to-stop S-curve) all corners, where the FIR filter
 //!   holds every dip for its window. What any jerk layer could still win at the corner
 //!   speeds these plans have (`cli/tests/profile_model.rs`: ideal jerk-limited S-curves
-//!   between consecutive minima of the planned TCP speed, optimistic: TCP limits only):
+//!   between consecutive minima of the planned TCP speed, TCP limits only, a model):
 //!   TinyPOV's cuts 513.9 → 425.8 s, so ≤ 0.66 for the program; mixing_units 1.0 → 0.8 s of
 //!   its 1.65 s, ≤ 0.70. On both the corner speeds themselves bind (a 90° corner within
 //!   0.01 mm: 3–4 mm/s under the envelope's geometric-jerk cap, `CORNER_JERK_SHARE`; the
 //!   jerk-aware bound caps a blend only at its ends, where the curvature is zero), not the
-//!   filter. A CamBam profile of plunges, rapids and one arc (Alien_Face) reaches 0.81
+//!   filter. On la_peinture the filter's share is larger: the stretches between its speed
+//!   minima take 921.1 s, as ideal S-curves at the peaks the plan reaches in them 831.1 s,
+//!   0.82 (its rows end in dips of 0.4 mm/s, each held for T, and it ramps at k·A; a jerk
+//!   layer other than one FIR window per stretch could reach 0.80 there). A CamBam profile
+//!   of plunges, rapids and one arc (Alien_Face) reaches 0.81
 //!   (0.79 while its 39–52 mm rapids between stops, split by window commit points or
 //!   refused a window of their own, ran 20–25 % over their S-curves). Tried and not kept:
 //!   stretches between deep dips (≤ 0.1 of the crests either side) planned like those
