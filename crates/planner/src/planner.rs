@@ -1532,9 +1532,17 @@ impl<'k> Planner<'k> {
                 let k = stretches.binary_search_by_key(&i, |s| s.1);
                 k.ok().map(|k| stretches[k].2)
             };
-            if let Some(t) = window_of(0) {
-                self.raw.switch(self.raw.t_end, t);
+            if self.grid[w0].stop {
+                // The last window committed this stop's standstill for the window it was
+                // reached with; the stretch leaving it may need a longer one.
+                let (now, next) = (
+                    self.raw.window_at(self.raw.t_end),
+                    window_of(0).unwrap_or(w),
+                );
+                self.raw.push((next - now).max(0.0), 0.0, 0.0);
+                self.raw.switch(self.raw.t_end, next);
             }
+            let mut committed = false;
             for i in 0..n - 1 {
                 piece_t.push(self.raw.t_end);
                 let delta = self.grid[w0 + i + 1].s - self.grid[w0 + i].s;
@@ -1555,7 +1563,19 @@ impl<'k> Planner<'k> {
                     } else {
                         tl.unwrap_or(w).max(tr.unwrap_or(w))
                     };
-                    self.raw.push(hold + g.dwell, 0.0, 0.0);
+                    if i + 1 == kc && !end {
+                        // Committed: the standstill of the window it is reached with; the
+                        // next window adds what the stretch it plans from here needs (it
+                        // cannot be known here, and T for it cost T − T′ at every window
+                        // boundary, now mostly at stops).
+                        let reached = tl.unwrap_or(w);
+                        self.raw.push(reached + g.dwell, 0.0, 0.0);
+                        commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
+                        committed = true;
+                        self.raw.push(hold - reached, 0.0, 0.0);
+                    } else {
+                        self.raw.push(hold + g.dwell, 0.0, 0.0);
+                    }
                     if end {
                         // Nothing follows.
                     } else if let Some(t) = tr {
@@ -1564,7 +1584,7 @@ impl<'k> Planner<'k> {
                         self.raw.switch(self.raw.t_end, w);
                     }
                 }
-                if i + 1 == kc {
+                if i + 1 == kc && !committed {
                     commit = (self.raw.pieces.len(), self.raw.t_end, self.raw.s_end);
                 }
             }

@@ -655,6 +655,34 @@ fn a_line_from_rest_to_rest_is_the_jerk_limited_s_curve() {
     );
 }
 
+/// Three lines between stops, longer together than the look-ahead (150 mm): the first window
+/// would commit all but its last 50 mm, inside the second line, which both windows then
+/// planned with the filter's default window at half the acceleration (23 % over its S-curve
+/// at 100 mm/s). Its commit point moves back to the stop, so each line is committed whole and
+/// is its own jerk-limited S-curve.
+#[test]
+fn lines_between_stops_past_the_look_ahead_are_each_an_s_curve() {
+    let lim = planner::Limits::default();
+    let v = 100.0;
+    let xs = [60.0, -40.0, 60.0];
+    let moves: Vec<_> = xs
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| g61(g1(p(x, 0.0, Z, 0.0, 0.0, 0.0), 60.0 * v, i as u32 + 1)))
+        .collect();
+    let (plan, rep) = run_from(p(0.0, 0.0, Z, 0.0, 0.0, 0.0), &moves);
+    assert_clean("lines past the look-ahead", &plan, &rep, 1e-4);
+    assert!(plan.stats.windows > 1, "{} windows", plan.stats.windows);
+    let ramps = 2.0 * (v / lim.cart_jerk).sqrt();
+    let optimum = (60.0 + 100.0 + 100.0) / v + 3.0 * ramps;
+    let d = plan.stats.duration_s;
+    assert!(
+        optimum <= d && d <= 1.01 * optimum,
+        "{d} s against three S-curves' {optimum} s; {}",
+        figures("lines past the look-ahead", &plan, &rep)
+    );
+}
+
 /// Ten turns of a 0.5 mm circle at the largest feed. T*₂ runs it at the centripetal limit
 /// √(A·R) ≈ 39 mm/s; a motion within the per-axis jerk limit cannot keep above about
 /// (√2·J·R²)^⅓ ≈ 26 mm/s for long, since the turning centripetal acceleration is jerk along
