@@ -1948,8 +1948,8 @@ impl<'k> Planner<'k> {
                     // At most the share whose single step from rest fits the default
                     // window (τ·M·σ·u ≤ T): above it `stretch_window` finds no window and
                     // the stretch fell back to T and k·A (Alien_Face's rapids of 39 mm at
-                    // the whole A, each 20 % over the S-curve; corpus: geometric mean of
-                    // durations −0.04 %, none slower by 0.05 %).
+                    // the whole A, each 20 % over the S-curve, `tests/programs.rs`; corpus:
+                    // geometric mean of durations −0.04 %, none slower by 0.05 %).
                     let sigma = (v / (u * tau * m * u))
                         .sqrt()
                         .min(0.999 * w / (tau * m * u))

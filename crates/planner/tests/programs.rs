@@ -655,6 +655,63 @@ fn a_line_from_rest_to_rest_is_the_jerk_limited_s_curve() {
     );
 }
 
+/// The time-optimal jerk-limited motion from rest to rest over `len` (at most `v`, with
+/// acceleration `a` and jerk `j`): each change of speed by v from rest takes 2√(v/j) below
+/// a²/j, v/a + a/j above, over v/2 of that time; where `len` is too short to reach `v`, the
+/// peak both changes fill it with.
+fn rest_to_rest(len: f64, v: f64, a: f64, j: f64) -> f64 {
+    let ramp = |v: f64| {
+        if v <= a * a / j {
+            2.0 * (v / j).sqrt()
+        } else {
+            v / a + a / j
+        }
+    };
+    let dist = |v: f64| v * ramp(v);
+    let vp = if dist(v) <= len {
+        v
+    } else {
+        let (mut lo, mut hi) = (0.0, v);
+        for _ in 0..100 {
+            let m = 0.5 * (lo + hi);
+            if dist(m) <= len { lo = m } else { hi = m }
+        }
+        lo
+    };
+    2.0 * ramp(vp) + (len - dist(vp)) / vp
+}
+
+/// Alien_Face's first two rapids, up 33 mm and then 38.6 mm across, at the poses it runs
+/// them: each is its own jerk-limited S-curve between stops, within the crest the filter
+/// needs (a cruise of its window). At the whole acceleration the second one's single step
+/// from rest needed a little more than the default window (the corner's rows from the rapid
+/// before it), no window fitted and it ran at half the acceleration: 18 % over the two
+/// S-curves in all, 6 % now that the share is capped where that step fits.
+#[test]
+fn rapids_from_rest_to_rest_are_their_s_curves() {
+    let lim = planner::Limits::default();
+    let (a, b): ([f64; 2], [f64; 2]) = ([0.0, 0.0], [-7.610729, -37.871569]);
+    let z = -526.825;
+    let moves = [
+        Move::rapid(p(a[0], a[1], z, 0.0, 0.0, 0.0), 1),
+        Move::rapid(p(b[0], b[1], z, 0.0, 0.0, 0.0), 2),
+    ];
+    let (plan, rep) = run_from(p(a[0], a[1], Z, 0.0, 0.0, 0.0), &moves);
+    assert_clean("rapids", &plan, &rep, 1e-4);
+    // Across, each axis takes its share: the path's limits are A/‖u‖∞ and J/‖u‖∞.
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let across = (dx * dx + dy * dy).sqrt();
+    let u = dx.abs().max(dy.abs()) / across;
+    let (acc, jerk, v) = (lim.cart_accel, lim.cart_jerk, lim.max_feed);
+    let optimum = rest_to_rest(z - Z, v, acc, jerk) + rest_to_rest(across, v, acc / u, jerk / u);
+    let d = plan.stats.duration_s;
+    assert!(
+        optimum <= d && d <= 1.08 * optimum,
+        "{d} s against the S-curves' {optimum} s; {}",
+        figures("rapids", &plan, &rep)
+    );
+}
+
 /// Three lines between stops, longer together than the look-ahead (150 mm): the first window
 /// would commit all but its last 50 mm, inside the second line, which both windows then
 /// planned with the filter's default window at half the acceleration (23 % over its S-curve
