@@ -106,10 +106,13 @@
 //!   speeds these plans have (`cli/tests/profile_model.rs`: ideal jerk-limited S-curves
 //!   between consecutive minima of the planned TCP speed, TCP limits only, a model):
 //!   TinyPOV's cuts 513.9 → 425.8 s, so ≤ 0.66 for the program; mixing_units 1.0 → 0.8 s of
-//!   its 1.65 s, ≤ 0.70. On both the corner speeds themselves bind (a 90° corner within
-//!   0.01 mm: 3–4 mm/s under the envelope's geometric-jerk cap, `CORNER_JERK_SHARE`; the
-//!   jerk-aware bound caps a blend only at its ends, where the curvature is zero), not the
-//!   filter. On la_peinture the filter's share is larger: the stretches between its speed
+//!   its 1.65 s, ≤ 0.70. On both the corner speeds bind as much as the filter: a 90° corner
+//!   within 0.01 mm runs at 3–4 mm/s under the geometric-jerk cap of its blend
+//!   (`CORNER_JERK_SHARE`), where the jerk-free bound takes √(A·R) and the jerk-aware bound
+//!   caps a blend only at its ends (zero curvature); per-axis S-curves overlapped across the
+//!   corner (each axis's change of speed v in 2√(v/J), the path then passing the corner at
+//!   v^1.5/(6√J)) would allow (6·√J·ε)^⅔ ≈ 5.6 mm/s there, an FIR corner smoothing in the
+//!   manner of Tajima & Sencer not built here. On la_peinture the filter's share is larger: the stretches between its speed
 //!   minima take 921.1 s, as ideal S-curves at the peaks the plan reaches in them 831.1 s,
 //!   0.82 (its rows end in dips of 0.4 mm/s, each held for T, and it ramps at k·A; a jerk
 //!   layer other than one FIR window per stretch could reach 0.80 there). A CamBam profile
