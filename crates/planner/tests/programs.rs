@@ -704,19 +704,14 @@ fn rapids_from_rest_to_rest_are_their_s_curves() {
     let u = dx.abs().max(dy.abs()) / across;
     let (acc, jerk, v) = (lim.cart_accel, lim.cart_jerk, lim.max_feed);
     let optimum = rest_to_rest(z - Z, v, acc, jerk) + rest_to_rest(across, v, acc / u, jerk / u);
-    let d = plan.stats.duration_s;
-    assert!(
-        optimum <= d && d <= 1.08 * optimum,
-        "{d} s against the S-curves' {optimum} s; {}",
-        figures("rapids", &plan, &rep)
-    );
+    assert_within("rapids", &plan, &rep, optimum, 1.08);
 }
 
 /// Three lines between stops, longer together than the look-ahead (150 mm): the first window
 /// would commit all but its last 50 mm, inside the second line, which both windows then
-/// planned with the filter's default window at half the acceleration (23 % over its S-curve
-/// at 100 mm/s). Its commit point moves back to the stop, so each line is committed whole and
-/// is its own jerk-limited S-curve.
+/// planned with the filter's default window at half the acceleration (2.968 s in all, 3.5 %
+/// over the three S-curves at 100 mm/s). Its commit point moves back to the stop, so each
+/// line is committed whole and is its own jerk-limited S-curve.
 #[test]
 fn lines_between_stops_past_the_look_ahead_are_each_an_s_curve() {
     let lim = planner::Limits::default();
@@ -730,14 +725,11 @@ fn lines_between_stops_past_the_look_ahead_are_each_an_s_curve() {
     let (plan, rep) = run_from(p(0.0, 0.0, Z, 0.0, 0.0, 0.0), &moves);
     assert_clean("lines past the look-ahead", &plan, &rep, 1e-4);
     assert!(plan.stats.windows > 1, "{} windows", plan.stats.windows);
-    let ramps = 2.0 * (v / lim.cart_jerk).sqrt();
-    let optimum = (60.0 + 100.0 + 100.0) / v + 3.0 * ramps;
-    let d = plan.stats.duration_s;
-    assert!(
-        optimum <= d && d <= 1.01 * optimum,
-        "{d} s against three S-curves' {optimum} s; {}",
-        figures("lines past the look-ahead", &plan, &rep)
-    );
+    let optimum: f64 = [60.0, 100.0, 100.0]
+        .iter()
+        .map(|&len| rest_to_rest(len, v, lim.cart_accel, lim.cart_jerk))
+        .sum();
+    assert_within("lines past the look-ahead", &plan, &rep, optimum, 1.01);
 }
 
 /// Ten turns of a 0.5 mm circle at the largest feed. T*₂ runs it at the centripetal limit

@@ -115,3 +115,13 @@ pub fn assert_clean(name: &str, plan: &Plan, rep: &VerifyReport, tol: f64) {
         "jerk-aware bound: {f}"
     );
 }
+
+/// The plan takes at least `optimum` (s) and at most `factor` times it.
+pub fn assert_within(name: &str, plan: &Plan, rep: &VerifyReport, optimum: f64, factor: f64) {
+    let d = plan.stats.duration_s;
+    assert!(
+        optimum <= d && d <= factor * optimum,
+        "{d} s against the S-curves' {optimum} s; {}",
+        figures(name, plan, rep)
+    );
+}
