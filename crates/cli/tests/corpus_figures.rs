@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Mutex;
 
-use common::{corpus, hexaglide, num, tmp};
+use common::{corpus, hexaglide, num, with_program_end};
 use serde_json::Value;
 
 /// Programs shorter than this (s) are left out of the sums (test snippets, subroutines).
@@ -44,9 +44,7 @@ fn programs(dir: &Path) -> Vec<String> {
 
 /// Plans one program (with a program end appended: corpus files often have none).
 fn plan(dir: &Path, name: &str) -> Option<Value> {
-    let text = std::fs::read_to_string(dir.join(name)).ok()?;
-    let file = tmp(&name.replace(['/', ' '], "_"));
-    std::fs::write(&file, format!("{text}\nM2\n")).unwrap();
+    let file = with_program_end(dir, name)?;
     let out = hexaglide(&["plan", file.to_str().unwrap(), "--json"]);
     if !out.status.success() {
         return None;

@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{corpus, hexaglide, num, tmp};
+use common::{corpus, hexaglide, num, with_program_end};
 
 /// (program, path tolerance in mm — `G64 P` (+ Q) or the machine's default 0.01 —,
 /// efficiency floor a little under what was measured).
@@ -36,10 +36,7 @@ fn corpus_cam_programs_hold_every_limit_within_their_tolerance() {
     };
     let mut failures = Vec::new();
     for &(name, tol, floor) in PROGRAMS {
-        // Corpus programs often end without M2; the preflight requires a program end.
-        let text = std::fs::read_to_string(dir.join(name)).expect("corpus program readable");
-        let file = tmp(&name.replace('/', "_"));
-        std::fs::write(&file, format!("{text}\nM2\n")).unwrap();
+        let file = with_program_end(&dir, name).expect("corpus program readable");
         let out = hexaglide(&["plan", file.to_str().unwrap(), "--json"]);
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(

@@ -21,7 +21,7 @@
 
 mod common;
 
-use common::{corpus, hexaglide, tmp};
+use common::{corpus, hexaglide, tmp, with_program_end};
 use planner::Limits;
 
 /// Time of a jerk-limited change of speed by `dv` from and to zero acceleration (s).
@@ -96,9 +96,7 @@ fn the_plan_between_its_own_corner_speeds_against_ideal_s_curves() {
             if pcb { -560.0 } else { f64::INFINITY },
         ),
     );
-    let text = std::fs::read_to_string(dir.join(&name)).expect("corpus program readable");
-    let file = tmp("profile_model.nc");
-    std::fs::write(&file, format!("{text}\nM2\n")).unwrap();
+    let file = with_program_end(&dir, &name).expect("corpus program readable");
     let csv = tmp("profile_model.csv");
     let out = hexaglide(&[
         "plan",

@@ -105,7 +105,7 @@
 //!   holds every dip for its window. What any jerk layer could still win at the corner
 //!   speeds these plans have (`cli/tests/profile_model.rs`: ideal jerk-limited S-curves
 //!   between consecutive minima of the planned TCP speed, TCP limits only, a model):
-//!   TinyPOV's cuts 513.9 → 425.8 s, so ≤ 0.66 for the program; mixing_units 1.0 → 0.8 s of
+//!   TinyPOV's cuts 513.7 → 425.7 s, so ≤ 0.66 for the program; mixing_units 1.0 → 0.8 s of
 //!   its 1.65 s, ≤ 0.70. On both the corner speeds bind as much as the filter: a 90° corner
 //!   within 0.01 mm runs at 3–4 mm/s under the geometric-jerk cap of its blend
 //!   (`CORNER_JERK_SHARE`), where the jerk-free bound takes √(A·R) and the jerk-aware bound

@@ -646,7 +646,7 @@ fn a_line_from_rest_to_rest_is_the_jerk_limited_s_curve() {
     let (plan, rep) = run_from(p(0.0, 0.0, Z, 0.0, 0.0, 0.0), &moves);
     assert_clean("rest to rest", &plan, &rep, 1e-4);
     assert!(v < lim.cart_accel.powi(2) / lim.cart_jerk);
-    let optimum = len / v + 2.0 * (v / lim.cart_jerk).sqrt();
+    let optimum = rest_to_rest(len, v, lim.cart_accel, lim.cart_jerk);
     let d = plan.stats.duration_s;
     assert!(
         optimum <= d && d <= 1.01 * optimum && d < len / v + v / (0.5 * lim.cart_accel) + 0.06,

@@ -30,6 +30,15 @@ pub fn tmp(name: &str) -> Scratch {
     Scratch::new(name)
 }
 
+/// Corpus program `name` of `dir` copied to a scratch file with a program end appended
+/// (corpus files often end without one, which the preflight requires); None where unreadable.
+pub fn with_program_end(dir: &Path, name: &str) -> Option<Scratch> {
+    let text = std::fs::read_to_string(dir.join(name)).ok()?;
+    let file = tmp(&name.replace(['/', ' '], "_"));
+    std::fs::write(&file, format!("{text}\nM2\n")).unwrap();
+    Some(file)
+}
+
 /// The shared corpus beside the checkout (`../shared/corpus`), or None with a notice where it
 /// is absent; under CI its absence is a failure.
 pub fn corpus() -> Option<PathBuf> {
