@@ -110,6 +110,10 @@ fn floor(p: &GridPoint) -> f64 {
 /// calibration pattern 0.25 and 0.05 plan alike).
 const MIN_STRETCH_WINDOW: f64 = 0.125;
 
+/// Shares of T tried for a stretch a window leaves uncommitted (`Planner::open_stretches`),
+/// besides the whole T.
+const OPEN_SHARES: [f64; 3] = [0.7, 0.5, 0.35];
+
 /// Finest grid step near segment ends (mm): dips of the envelope sit at corners, and holding
 /// them for T (`topp::erode`) needs points within ṡ·T of the corner (0.06 mm at 1 mm/s for
 /// the default T). 0.01 mm cost twice the grid points on dense CAM for no measurable gain
@@ -225,6 +229,10 @@ fn raw_pieces(topp: &Topp, grid: &[GridPoint], a: usize, b: usize, out: &mut Vec
         out.push((dt, topp.u[i]));
     }
 }
+
+/// A stretch of a window planned with its own filter window: its first and last points and
+/// the window (s).
+type Stretch = (usize, usize, f64);
 
 /// A stretch between two stops that `Planner::stretch_windows` plans with its own window:
 /// its points a..b of the window, the acceleration share σ it tries, T′ = √(v·T/u) before
@@ -886,6 +894,10 @@ pub struct Planner<'k> {
     /// TCP axes that left rest with zero acceleration and have moved monotonically since
     /// (`rest_cap`, with figures only).
     departures: Vec<Rest>,
+    /// The stretch between stops that the last window left uncommitted: its filter window
+    /// and the path position up to which its points' accelerations are scaled to it
+    /// (`Planner::open_stretches`).
+    open: Option<(f64, f64)>,
     /// Lookup hints of `segment_at`, `joint_derivatives` and `check_crossings`.
     hints: [Cell<usize>; 3],
     stats: Stats,
@@ -939,6 +951,7 @@ impl<'k> Planner<'k> {
             finished: false,
             last_check: f64::NEG_INFINITY,
             departures: Vec::new(),
+            open: None,
             hints: [Cell::new(0), Cell::new(0), Cell::new(0)],
             stats: Stats::default(),
         })
@@ -1468,8 +1481,21 @@ impl<'k> Planner<'k> {
             g.x_erode = f64::INFINITY;
         }
         self.topp.solve(&self.grid[w0..], variant, self.x0);
-        let stretches = self.stretch_windows(kc, n, variant, w);
-        let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, w, variant);
+        let mut stretches = self.stretch_windows(kc, n, variant, w);
+        let (opens, open_next) = self.open_stretches(kc, n, variant, w);
+        let window_at = |i: usize| {
+            opens
+                .iter()
+                .find(|o| o.0 <= i && i <= o.1)
+                .map_or(w, |o| o.2)
+        };
+        let (mut resolve, eroded) = erode(&mut self.grid[w0..], &self.topp.x, window_at, variant);
+        for &o in &opens {
+            if o.2 < w {
+                let k = stretches.partition_point(|s| s.0 < o.0);
+                stretches.insert(k, o);
+            }
+        }
         let mut round = 0;
         // The first passes of a window stop T after their first failing knot (`early` of
         // them): the repair there changes the raw profile from about that point on, so every
@@ -1806,6 +1832,7 @@ impl<'k> Planner<'k> {
         if self.cfg.figures {
             self.figures(kc, n, dwell);
         }
+        self.open = open_next;
         self.w0 += kc;
         self.topp.advance(kc);
         if last {
@@ -1915,13 +1942,7 @@ impl<'k> Planner<'k> {
     /// the end of a standstill at least as long as both windows (`profile::Raw::switch`),
     /// where raw and filtered motion rest; the stretches are independent TOPP problems
     /// (x = 0 at both ends), so changing one leaves the others' solutions alone.
-    fn stretch_windows(
-        &mut self,
-        kc: usize,
-        n: usize,
-        variant: Variant,
-        w: f64,
-    ) -> Vec<(usize, usize, f64)> {
+    fn stretch_windows(&mut self, kc: usize, n: usize, variant: Variant, w: f64) -> Vec<Stretch> {
         let w0 = self.w0;
         let tau = self.lim.fir_window(1.0);
         let weights = row_jerk_weights(&self.lim);
@@ -1965,7 +1986,7 @@ impl<'k> Planner<'k> {
             }
             from = Some(b);
         }
-        let mut stretches: Vec<(usize, usize, f64)> = Vec::new();
+        let mut stretches: Vec<Stretch> = Vec::new();
         if trials.is_empty() {
             return stretches;
         }
@@ -2069,6 +2090,103 @@ impl<'k> Planner<'k> {
                 .resolve(&self.grid[w0..], variant, self.x0, back, n);
         }
         stretches
+    }
+
+    /// Filter windows for the stretches between stops that this window does not commit
+    /// whole: the one it continues (the last window chose its window, `self.open`) and the one
+    /// leaving its last committed stop, which is chosen here. Every change of speed Δv takes
+    /// Δv/(k·A) + T under the filter, least at k = √(Δv·J/2)/A (`Config::accel_share`): a
+    /// corner-dense cut at 25 mm/s wants k ≈ 0.25, a rapid k = 1. The window can change only
+    /// in a standstill, so a stretch keeps the window chosen where it starts, with its
+    /// accelerations at T_o/T (as a stretch's T′, `stretch_windows`): the window's envelope is
+    /// solved with the stretch at each share c of `OPEN_SHARES`, and the least duration of its
+    /// committed part plus c·T for each stop and deep dip (held for c·T by `erode`) wins.
+    /// Returns the stretches (first point, last point, window) and the state for the next window.
+    fn open_stretches(
+        &mut self,
+        kc: usize,
+        n: usize,
+        variant: Variant,
+        w: f64,
+    ) -> (Vec<Stretch>, Option<(f64, f64)>) {
+        let w0 = self.w0;
+        let mut opens = Vec::new();
+        let mut next = None;
+        let stop_after =
+            |g: &[GridPoint], a: usize| (a + 1..n).find(|&j| g[j].stop).unwrap_or(n - 1);
+        let mut dirty = n..0;
+        if !self.grid[w0].stop
+            && let Some((t, scaled)) = self.open
+        {
+            let b = stop_after(&self.grid[w0..], 0);
+            if t < w {
+                for (i, g) in self.grid[w0 + 1..=w0 + b].iter_mut().enumerate() {
+                    if g.s > scaled && !g.stop {
+                        g.a_scale *= t / w;
+                        dirty = dirty.start.min(i + 1)..dirty.end.max(i + 2);
+                    }
+                }
+            }
+            if b > kc {
+                next = Some((t, self.grid[w0 + b].s));
+            }
+            opens.push((0, b, t));
+        }
+        let last_stop = (0..=kc).rev().find(|&j| self.grid[w0 + j].stop);
+        if let Some(a) = last_stop.filter(|&a| a < kc) {
+            let b = stop_after(&self.grid[w0..], a);
+            // Deep dips of the envelope in the committed part, each weighed by its depth
+            // below the crest before it: a hold of T at v_d costs about (1 − v_d/v)·T.
+            let x = &self.topp.x;
+            let (mut holds, mut crest, mut falling) = (0.0, 0.0f64, false);
+            for i in a + 1..kc {
+                crest = crest.max(x[i]);
+                if x[i] < x[i - 1] {
+                    falling = true;
+                } else if x[i] > x[i - 1] && falling {
+                    holds += 1.0 - (x[i - 1] / crest).sqrt();
+                    falling = false;
+                    crest = x[i];
+                }
+            }
+            let saved: Vec<f64> = self.grid[w0 + a + 1..=w0 + b]
+                .iter()
+                .map(|g| g.a_scale)
+                .collect();
+            let range = a + 1..b + 1;
+            let mut best = (
+                self.topp.duration_of(&self.grid[w0..], a..kc) + w * holds,
+                1.0,
+            );
+            for &c in &OPEN_SHARES {
+                for (g, &k) in self.grid[w0 + a + 1..=w0 + b].iter_mut().zip(&saved) {
+                    if !g.stop {
+                        g.a_scale = k * c;
+                    }
+                }
+                self.topp
+                    .resolve(&self.grid[w0..], variant, self.x0, range.clone(), n);
+                let cost = self.topp.duration_of(&self.grid[w0..], a..kc) + c * w * holds;
+                if cost < best.0 {
+                    best = (cost, c);
+                }
+            }
+            let c = best.1;
+            for (g, &k) in self.grid[w0 + a + 1..=w0 + b].iter_mut().zip(&saved) {
+                if !g.stop {
+                    g.a_scale = k * c;
+                }
+            }
+            dirty = dirty.start.min(range.start)..dirty.end.max(range.end);
+            let t = c * w;
+            opens.push((a, b, t));
+            next = Some((t, self.grid[w0 + b].s));
+        }
+        if !dirty.is_empty() {
+            self.topp
+                .resolve(&self.grid[w0..], variant, self.x0, dirty, n);
+        }
+        (opens, next)
     }
 
     /// The crest caps of the window's lines (`crest_cap`): along a line the TCP's acceleration

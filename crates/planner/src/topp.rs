@@ -696,12 +696,13 @@ impl Topp {
 /// Holds the profile at every dip (a point below a neighbour and not above the other) for
 /// about T: the filter averages ṡ over T, so a V-shaped dip would be filled in by ≈ A·T/4;
 /// capping the profile at the dip's value over ±0.55·ṡ·T gives it a flat bottom of ≥ T
-/// (plateau edges are dips too). Writes `x_erode`; `x` is a solution on `grid`. Returns
+/// (plateau edges are dips too), T = `window(j)` at dip j, the filter's window there. Writes
+/// `x_erode`; `x` is a solution on `grid`. Returns
 /// whether a cap fell below `x`, and the points whose caps it wrote (for `Topp::resolve`).
 pub(crate) fn erode(
     grid: &mut [GridPoint],
     x: &[f64],
-    window: f64,
+    window: impl Fn(usize) -> f64,
     variant: Variant,
 ) -> (bool, std::ops::Range<usize>) {
     let mut changed = false;
@@ -728,7 +729,7 @@ pub(crate) fn erode(
         if grid[j].repaired {
             continue;
         }
-        let r = 0.55 * xj.sqrt() * window;
+        let r = 0.55 * xj.sqrt() * window(j);
         let sj = grid[j].s;
         let mut i = j;
         while i > 0 && sj - grid[i - 1].s <= r {
