@@ -760,3 +760,33 @@ fn a_tight_circle_is_held_to_its_jerk_limited_speed_in_the_jerk_aware_bound() {
         len / v
     );
 }
+
+/// A staircase of 2 mm steps at F1500 between two stops: 300 mm, twice the look-ahead, so
+/// no window commits it whole. Each 90° corner within 0.01 mm dips to about 3.5 mm/s, and
+/// under the filter every change of speed Δv takes Δv/(k·A) + T, least at k ≈ 0.25 for these
+/// 20 mm/s dips (`Config::accel_share`). The stretch gets its own window where it starts
+/// (`Planner::open_stretches`), kept to its end: here 0.5·T with its accelerations at
+/// 0.5·k·A, 22.73 s (efficiency 0.561). With T for every stretch that a window does not
+/// commit whole it took 24.35 s (0.523).
+#[test]
+fn a_corner_dense_cut_past_the_look_ahead_gets_its_own_window() {
+    let (mut x, mut y) = (-75.0, -75.0);
+    let moves: Vec<_> = (0..150)
+        .map(|i| {
+            if i % 2 == 0 {
+                x += 2.0;
+            } else {
+                y += 2.0;
+            }
+            g1(p(x, y, Z, 0.0, 0.0, 0.0), 1500.0, i + 1)
+        })
+        .collect();
+    let (plan, rep) = run_from(p(-75.0, -75.0, Z, 0.0, 0.0, 0.0), &moves);
+    assert_clean("staircase", &plan, &rep, 0.01);
+    assert!(plan.stats.windows > 2, "{} windows", plan.stats.windows);
+    assert!(
+        plan.stats.efficiency() >= 0.54,
+        "{}",
+        figures("staircase", &plan, &rep)
+    );
+}
