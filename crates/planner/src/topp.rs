@@ -100,10 +100,13 @@ impl Variant {
             Variant::Cartesian => p.x_cart,
         }
     }
-    /// The envelope's geometric-jerk cap on x at `p` (infinite for the other variants).
-    fn jerk_cap(&self, p: &GridPoint) -> f64 {
+    /// The envelope's own caps on x at `p`, without the holds of `erode` (infinite for the
+    /// other variants).
+    fn own_cap(&self, p: &GridPoint) -> f64 {
         match *self {
-            Variant::Envelope { v, .. } => p.x_jerk * (v * v),
+            Variant::Envelope { v, .. } => {
+                p.x_cart.min(p.x_joint).min(p.x_jerk).min(p.x_repair) * (v * v)
+            }
             _ => f64::INFINITY,
         }
     }
@@ -717,7 +720,12 @@ pub(crate) fn erode(
         // neighbour: the averaged motion must not exceed it either (a micro-blend's caps
         // rise towards its ends; holding only its lowest point let the filter reach 2× the
         // caps there and the knots' jerk checks repaired 600 windows of a raster program).
-        let capped = xj >= (1.0 - 1e-9) * variant.jerk_cap(&grid[j]) && (xj < xl || xj < xr);
+        // Any cap of its own, the feed's too: a blend's feed cap F/|p′| rises towards its
+        // middle, and averaged over T the ṡ of that bump took the feed past its limit where
+        // |p′| grows again (flowsnake.ngc, 60° and 120° turns at 0.17 mm/s: 42 repair rounds
+        // lowering every window; holding the jerk caps only, 265.9 s against 254.6 s, and on
+        // the 74 corpus programs 8 % more repair rounds, geometric mean of durations +0.07 %).
+        let capped = xj >= (1.0 - 1e-9) * variant.own_cap(&grid[j]) && (xj < xl || xj < xr);
         if !(xj > 0.0 && (dip || capped)) {
             continue;
         }
