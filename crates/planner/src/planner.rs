@@ -98,8 +98,12 @@ const BLEND_FEED_SHARE: f64 = 0.998;
 /// Tolerance of the knots' feed check on the margin-scaled feed: the profile cruises at that
 /// cap, and a blend's |p′| between the samples of its speed bound exceeds the bound by up to
 /// 2·10⁻⁷ (each such knot cost a repair that lowered the stretch by 15 %); the margin keeps
-/// 10⁻³ to the programmed feed.
-const FEED_SLACK: f64 = 1.0 + 1e-5;
+/// 10⁻³ to the programmed feed. 10⁻⁴, not 10⁻⁵: under a filter window shorter than T
+/// (`Planner::open_stretches`) the filter averages a gentle blend's F/|p′| bump into the
+/// lines beside it by a few 10⁻⁵ (eagle.gcode: 361 repair rounds, 54 at 10⁻⁴; on the 74
+/// corpus programs 22 % fewer rounds, 9 % less planning time, the same durations, the feed
+/// at most 0.99945 of its limit at the servo period instead of 0.99938).
+const FEED_SLACK: f64 = 1.0 + 1e-4;
 /// Smallest repair cap on ṡ²: 10⁻³ of the point's own caps (3 % of its speed), so a repair
 /// that cannot converge slows a stretch down but never freezes it (it is counted instead).
 fn floor(p: &GridPoint) -> f64 {
