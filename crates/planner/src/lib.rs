@@ -52,6 +52,12 @@
 //!    full-A filter (k = 1, T = 0.12 s on the default machine) spent 2.5× that on the 20 mm/s
 //!    dips of corner-dense programs; k = 0.5 halves T and costs rapids from rest a little
 //!    (74 corpus programs Σbound/Σduration 0.900 → 0.923; the trade is measured in `Config`).
+//!    A stretch between stops that no window commits whole gets its window where it leaves
+//!    its stop, c·T with its accelerations at c·k·A for c of 1, 0.7, 0.5 or 0.35, whichever
+//!    plans the part that window commits soonest with each deep dip held for c·T (priced at
+//!    (1 − v_d/v)·c·T), and keeps it to its next stop, where the window may change
+//!    (`Planner::open_stretches`; corpus: geometric mean of durations −1.5 %, an engraving
+//!    and a CAM relief 12–15 % sooner, corner-dense PCBs 4 %, no program slower by 0.35 %).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed (or up to the last stop in
 //!    the later half of that, so that a stretch between stops is committed whole and gets
@@ -91,21 +97,21 @@
 //! programs of `cli/tests/corpus_plan.rs`; the corpus sums by `cli/tests/corpus_figures.rs`)
 //! - On 14 of the 74 corpus programs no plan within the jerk limits can reach efficiency 0.80
 //!   on the blended path: their jerk ceilings are 0.36–0.78 (a 3-D relief raster, bear.nc,
-//!   0.55 against the 0.35 reached; a CAM relief, headrough.nc, 0.72 against 0.48; an
-//!   engraving, locket, 0.78 against 0.52; LHchips4 0.66 against 0.38; 3D_Chips 0.62 against
+//!   0.55 against the 0.35 reached; a CAM relief, headrough.nc, 0.72 against 0.54; an
+//!   engraving, locket, 0.78 against 0.61; LHchips4 0.66 against 0.38; 3D_Chips 0.62 against
 //!   0.44; LinuxCNC's random-line and kink stress tests 0.36 and 0.38; its spiral test of
 //!   0.01 mm chords, curling to a radius of 25 µm at the largest feed, 0.55 against 0.38,
 //!   0.97 before the curl caps). Measured against the
-//!   jerk-aware bound the plans reach 0.961 in all (Σ over the 74; 0.949 against T*₂), and 59
+//!   jerk-aware bound the plans reach 0.966 in all (Σ over the 74; 0.954 against T*₂), and 59
 //!   of the 74 reach 0.80 of it; 57 reach 0.80 of T*₂. Of the 3 others under 0.80, a PCB
-//!   (TinyPOV, 0.58 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
+//!   (TinyPOV, 0.61 against a ceiling of 0.81) is corner-dense, a laser raster (la_peinture,
 //!   0.74 against 0.91) dense in feed changes between G1 and G0, and a 25.4 mm square at
 //!   the largest feed (UGS's mixing_units, 0.63 against 0.86; under G61 it takes 1.42 s
 //!   instead of 1.65 s, each side a stop-to-stop S-curve) all corners, where the FIR filter
 //!   holds every dip for its window. What any jerk layer could still win at the corner
 //!   speeds these plans have (`cli/tests/profile_model.rs`: ideal jerk-limited S-curves
 //!   between consecutive minima of the planned TCP speed, TCP limits only, a model):
-//!   TinyPOV's cuts 513.7 → 425.7 s, so ≤ 0.66 for the program; mixing_units 1.0 → 0.8 s of
+//!   TinyPOV's cuts 483.4 → 413.2 s, so ≤ 0.67 for the program; mixing_units 1.0 → 0.8 s of
 //!   its 1.65 s, ≤ 0.70. On both the corner speeds bind as much as the filter: a 90° corner
 //!   within 0.01 mm runs at 3–4 mm/s under the geometric-jerk cap of its blend
 //!   (`CORNER_JERK_SHARE`), where the jerk-free bound takes √(A·R) and the jerk-aware bound
@@ -127,8 +133,8 @@
 //!   repair lowering part of one left the wrong window running into the next stretch, 5 %
 //!   over the jerk limit, unrepaired), and held for a stretch's own shorter window a dip
 //!   inside it let the filter cross the feed by 10⁻⁴ between knots (DXF473, 3 % sooner).
-//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.949 and 57 of them reach 0.80
-//!   (0.946 with one acceleration share for every stretch between stops, 55 with line ends
+//! - On the 74 corpus programs that plan, Σbound/Σduration is 0.954 and 57 of them reach 0.80
+//!   (0.949 with T for every stretch that no window commits whole, 0.946 with one acceleration share for every stretch between stops, 55 with line ends
 //!   gridded to `FINE_STEP` at any feed, 54 with one filter window for every stretch; 0.92 and 53 with half the jerk limit for the geometric term, no feed share
 //!   on blends and quartic Bézier corners, `planner.rs`, `geom.rs`; 0.90 and 46 with the
 //!   envelope at the full acceleration and T = 2A/J; on the 52 measured earlier, 0.81 before

@@ -140,7 +140,10 @@ pub struct Config {
     /// 74 corpus programs (Σbound/Σduration) and the test programs: 1 → 0.900, 0.7 → 0.916,
     /// 0.5 → 0.923, 0.35 → 0.929; at 0.5 the test programs gain up to +0.10 efficiency, rapids
     /// lose 0.03 and the pass at the workspace edge 1.46× → 1.43× over the derated baseline; at
-    /// 0.35 that pass drops to 1.34×. Knots are still checked against the full limits.
+    /// 0.35 that pass drops to 1.34×. Knots are still checked against the full limits. The
+    /// largest share: a stretch between stops that no window commits whole may take 0.35–1
+    /// of it with its window shrunk alike, and one that a window commits whole its own
+    /// (`Planner::open_stretches`, `Planner::stretch_windows`).
     pub accel_share: f64,
 }
 
