@@ -57,7 +57,7 @@
 //!    plans the part that window commits soonest with each deep dip held for c·T (priced at
 //!    (1 − v_d/v)·c·T), and keeps it to its next stop, where the window may change
 //!    (`Planner::open_stretches`; corpus: geometric mean of durations −1.5 %, an engraving
-//!    and a CAM relief 12–15 % sooner, corner-dense PCBs 4 %, no program slower by 0.35 %).
+//!    and a CAM relief 12–15 % sooner, corner-dense PCBs 4 %, none slower by 0.4 %).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed (or up to the last stop in
 //!    the later half of that, so that a stretch between stops is committed whole and gets

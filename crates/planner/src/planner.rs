@@ -2104,8 +2104,11 @@ impl<'k> Planner<'k> {
     /// in a standstill, so a stretch keeps the window chosen where it starts, with its
     /// accelerations at T_o/T (as a stretch's T′, `stretch_windows`): the window's envelope is
     /// solved with the stretch at each share c of `OPEN_SHARES`, and the least duration of its
-    /// committed part plus c·T for each stop and deep dip (held for c·T by `erode`) wins.
-    /// Returns the stretches (first point, last point, window) and the state for the next window.
+    /// committed part plus c·T for each deep dip (held for c·T by `erode`, weighed by its
+    /// depth) wins. Its stops are not priced: a stop's standstill is the longer of the windows
+    /// either side, which a next stretch at T makes T whatever c is (pricing them chose 0.7 on
+    /// a test's long lines, 0.6 % slower). Returns the stretches (first point, last point,
+    /// window) and the state for the next window.
     fn open_stretches(
         &mut self,
         kc: usize,
