@@ -56,7 +56,7 @@
 //!    its stop, c·T with its accelerations at c·k·A for c of 1, 0.7, 0.5 or 0.35, whichever
 //!    plans the part that window commits soonest with each deep dip held for c·T (priced at
 //!    (1 − v_d/v)·c·T), and keeps it to its next stop, where the window may change
-//!    (`Planner::open_stretches`; corpus: geometric mean of durations −1.5 %, an engraving
+//!    (`Planner::open_stretches`; corpus: geometric mean of durations −1.6 %, an engraving
 //!    and a CAM relief 12–15 % sooner, corner-dense PCBs 4 %, none slower by 0.4 %).
 //! 4. **Streaming** (`planner.rs`): a window of `lookahead` mm (or `max_window_points`) ending in
 //!    a stop is planned and all but its last `reserve` mm committed (or up to the last stop in
