@@ -1487,6 +1487,9 @@ impl<'k> Planner<'k> {
         self.topp.solve(&self.grid[w0..], variant, self.x0);
         let mut stretches = self.stretch_windows(kc, n, variant, w);
         let (opens, open_next) = self.open_stretches(kc, n, variant, w);
+        // Dips are held for the window of the open stretch they lie in, elsewhere for T: held
+        // for their own shorter windows, the dips of stretches a window commits whole let
+        // DXF473 past its TCP jerk (3.0×) and feed (1.00018) limits at the servo period.
         let window_at = |i: usize| {
             opens
                 .iter()
@@ -2160,17 +2163,22 @@ impl<'k> Planner<'k> {
                 .iter()
                 .map(|g| g.a_scale)
                 .collect();
+            // The stretch's accelerations at c of their own (a stop keeps its scale, as in
+            // `stretch_windows`).
+            let scale = |grid: &mut [GridPoint], c: f64| {
+                for (g, &k) in grid.iter_mut().zip(&saved) {
+                    if !g.stop {
+                        g.a_scale = k * c;
+                    }
+                }
+            };
             let range = a + 1..b + 1;
             let mut best = (
                 self.topp.duration_of(&self.grid[w0..], a..kc) + w * holds,
                 1.0,
             );
             for &c in &OPEN_SHARES {
-                for (g, &k) in self.grid[w0 + a + 1..=w0 + b].iter_mut().zip(&saved) {
-                    if !g.stop {
-                        g.a_scale = k * c;
-                    }
-                }
+                scale(&mut self.grid[w0 + a + 1..=w0 + b], c);
                 self.topp
                     .resolve(&self.grid[w0..], variant, self.x0, range.clone(), n);
                 let cost = self.topp.duration_of(&self.grid[w0..], a..kc) + c * w * holds;
@@ -2179,11 +2187,7 @@ impl<'k> Planner<'k> {
                 }
             }
             let c = best.1;
-            for (g, &k) in self.grid[w0 + a + 1..=w0 + b].iter_mut().zip(&saved) {
-                if !g.stop {
-                    g.a_scale = k * c;
-                }
-            }
+            scale(&mut self.grid[w0 + a + 1..=w0 + b], c);
             dirty = dirty.start.min(range.start)..dirty.end.max(range.end);
             let t = c * w;
             opens.push((a, b, t));

@@ -92,9 +92,7 @@ impl Variant {
             return 0.0;
         }
         match *self {
-            Variant::Envelope { v, .. } => {
-                (p.x_cart.min(p.x_joint).min(p.x_jerk).min(p.x_repair) * (v * v)).min(p.x_erode)
-            }
+            Variant::Envelope { .. } => self.own_cap(p).min(p.x_erode),
             Variant::Bound => p.x_cart.min(p.x_joint),
             Variant::BoundJerk => p.x_cart.min(p.x_joint).min(p.x_jbound),
             Variant::Cartesian => p.x_cart,
